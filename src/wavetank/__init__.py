@@ -1,0 +1,16 @@
+"""wavetank: a numerical wave tank with the hybrid particle-mesh method of Maljaars et al. (2017).
+
+Script and CLI build the same objects::
+
+    from wavetank import load_case, Simulation
+    case = load_case("cases/standing_wave.toml", ["time.end=4"])
+    summary = Simulation(case, "runs/sw").run()
+"""
+from .build import build_mesh, build_model
+from .case import Case, CaseError, load_case
+from .model import BlowUpError, Model
+from .simulation import Simulation
+
+__all__ = ["load_case", "Case", "CaseError", "build_mesh", "build_model", "Model", "Simulation",
+           "BlowUpError"]
+__version__ = "0.1.0"

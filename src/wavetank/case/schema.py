@@ -1,0 +1,171 @@
+"""The case: one frozen model per TOML table, validated at load.
+
+Every table rejects unknown keys; every bound names the key in the error. Cross-table checks
+(a surface above the domain, gauges outside the flume, particles coarser than cells) live in
+``Case._check_geometry`` so they run once the whole tree is known.
+"""
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+
+class _Table(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+class Domain(_Table):
+    """Rectangular flume Ω = [0, length] × [0, height] (m)."""
+
+    length: float = Field(gt=0, description="flume length (m)")
+    height: float = Field(gt=0, description="flume height, bed to top (m)")
+
+
+class Mesh(_Table):
+    """Background mesh. ``structured``: nx × ny rectangles, each split in two triangles."""
+
+    kind: Literal["structured"] = "structured"
+    nx: int = Field(gt=0, le=100_000)
+    ny: int = Field(gt=0, le=100_000)
+    diagonal: Literal["right", "left", "alternate"] = "right"
+
+
+class Fluid(_Table):
+    rho_water: float = Field(1000.0, gt=0)
+    rho_air: float = Field(1.0, gt=0)
+    gravity: float = Field(9.81, ge=0)
+
+
+class Initial(_Table):
+    """Initial free surface η0(x) = depth + amplitude·cos(2π x / wavelength), fluid at rest."""
+
+    depth: float = Field(gt=0, description="still-water depth d (m)")
+    surface: Literal["flat", "cosine"] = "flat"
+    amplitude: float = Field(0.0, ge=0, description="a in η0 = d + a cos(kx) (m)")
+    wavelength: float | None = Field(None, gt=0, description="2π/k (m); default: 2 × domain.length")
+
+    def wavenumber(self, length: float) -> float:
+        wl = self.wavelength if self.wavelength is not None else 2.0 * length
+        return 2.0 * math.pi / wl
+
+    def eta0(self, x, length: float):
+        """Initial surface height above the bed (m) at x (array-friendly)."""
+        import numpy as np
+
+        x = np.asarray(x, dtype=float)
+        if self.surface == "flat":
+            return np.full_like(x, self.depth)
+        return self.depth + self.amplitude * np.cos(self.wavenumber(length) * x)
+
+
+class Particles(_Table):
+    spacing: float = Field(gt=0, description="lattice spacing Δx_p of the seeded particles (m)")
+    empty_cell: Literal["neighbours"] = "neighbours"
+
+
+class Transfer(_Table):
+    """Particle ↔ mesh transfer, chosen by name from the registry in ``wavetank.transfer``."""
+
+    scheme: Literal["pic_flip"] = "pic_flip"
+    pic_fraction: float = Field(0.02, ge=0.0, le=1.0, description="α in Eq. 10")
+
+
+class Solver(_Table):
+    project_gradient: bool = Field(True, description="Eq. 12: L2-project (1/ρ)∇p onto P1")
+    pressure_solver: Literal["direct"] = "direct"
+
+
+class Boundaries(_Table):
+    """Left, right and bed are free-slip walls. The top is a wall or open (p = 0)."""
+
+    top: Literal["wall", "open"] = "wall"
+    pressure_reference: tuple[float, float] | None = Field(
+        None, description="point whose nearest node has p = 0 when the top is a wall; "
+        "default: the top-left corner")
+
+
+class Time(_Table):
+    dt: float = Field(gt=0, le=10.0)
+    end: float = Field(gt=0)
+    start: float = Field(0.0, ge=0)
+
+
+class Gauges(_Table):
+    """Free-surface gauges: η measured from the water particles in a strip around each x."""
+
+    x: list[float] = Field(default_factory=list)
+    width: float | None = Field(None, gt=0, description="half-width of the gauge's hat kernel (m); "
+                                "default 4 Δx_p")
+
+
+class Output(_Table):
+    interval: float = Field(0.05, gt=0, description="energy, volume and gauge sampling (s)")
+    fields_interval: float | None = Field(1.0, gt=0, description="mesh snapshots (s); none: off")
+    particles_interval: float | None = Field(5.0, gt=0, description="particle snapshots (s); none: off")
+    particle_stride: int = Field(1, ge=1, description="write every n-th particle")
+    plots: bool = True
+    progress: bool = True
+
+
+class Run(_Table):
+    threads: int | None = Field(None, ge=1, description="numba threads; default: all cores")
+    name: str = "run"
+
+
+class Case(_Table):
+    domain: Domain
+    mesh: Mesh
+    fluid: Fluid = Fluid()
+    initial: Initial
+    particles: Particles
+    transfer: Transfer = Transfer()
+    solver: Solver = Solver()
+    boundaries: Boundaries = Boundaries()
+    time: Time
+    gauges: Gauges = Gauges()
+    output: Output = Output()
+    run: Run = Run()
+
+    @model_validator(mode="after")
+    def _check_geometry(self) -> "Case":
+        L, H = self.domain.length, self.domain.height
+        ini = self.initial
+        if ini.depth >= H:
+            raise ValueError(f"initial.depth = {ini.depth} is not below the top of the domain "
+                             f"(domain.height = {H}); lower the depth or raise the domain")
+        top_of_surface = ini.depth + (ini.amplitude if ini.surface == "cosine" else 0.0)
+        bottom_of_surface = ini.depth - (ini.amplitude if ini.surface == "cosine" else 0.0)
+        if top_of_surface >= H:
+            raise ValueError(f"initial.amplitude = {ini.amplitude}: the surface crest at "
+                             f"{top_of_surface} m is above the domain top ({H} m); "
+                             "use a smaller amplitude or a taller domain")
+        if bottom_of_surface <= 0.0:
+            raise ValueError(f"initial.amplitude = {ini.amplitude}: the trough at "
+                             f"{bottom_of_surface} m reaches the bed; use amplitude < depth")
+        dx, dy = L / self.mesh.nx, H / self.mesh.ny
+        if self.particles.spacing > min(dx, dy):
+            raise ValueError(f"particles.spacing = {self.particles.spacing} is coarser than the "
+                             f"cells ({dx:g} × {dy:g} m); use spacing ≤ {min(dx, dy):g} so "
+                             "every cell starts with particles")
+        for i, xg in enumerate(self.gauges.x):
+            if not (0.0 <= xg <= L):
+                raise ValueError(f"gauges.x[{i}] = {xg} lies outside the flume [0, {L}]")
+        if self.boundaries.pressure_reference is not None:
+            px, py = self.boundaries.pressure_reference
+            if not (0.0 <= px <= L and 0.0 <= py <= H):
+                raise ValueError(f"boundaries.pressure_reference = {[px, py]} lies outside the "
+                                 f"domain [0, {L}] × [0, {H}]")
+        if self.time.start >= self.time.end:
+            raise ValueError(f"time.end = {self.time.end} is not after time.start = "
+                             f"{self.time.start}")
+        if self.time.dt > self.time.end - self.time.start:
+            raise ValueError(f"time.dt = {self.time.dt} is longer than the run "
+                             f"({self.time.end - self.time.start} s)")
+        return self
+
+    # ---- derived numbers -------------------------------------------------------------------
+    @property
+    def cell_size(self) -> tuple[float, float]:
+        return self.domain.length / self.mesh.nx, self.domain.height / self.mesh.ny

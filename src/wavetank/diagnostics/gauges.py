@@ -1,0 +1,51 @@
+"""Free-surface gauges measured from the particles.
+
+η at gauge x_g is the water column height: the water area per unit length near x_g, found with a
+hat kernel W(s) = (1 − |s|/h)/h of half-width h, η + d = Σ_water A_p W(x_p − x_g) / ∫_Ω W. The
+division by the part of the kernel inside the flume keeps gauges on the walls unbiased. A
+particle crossing the kernel's edge changes η smoothly, so the gauge has no counting noise.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..jit import jit
+from ..particles.state import WATER
+
+
+@jit
+def _column_heights(pos, phase, area, xg, h, length):
+    out = np.zeros(xg.shape[0])
+    for p in range(pos.shape[0]):
+        if phase[p] != WATER:
+            continue
+        x = pos[p, 0]
+        for g in range(xg.shape[0]):
+            s = abs(x - xg[g])
+            if s < h:
+                out[g] += area * (1.0 - s / h) / h
+    for g in range(xg.shape[0]):
+        # ∫ W over [0, L] ∩ [x_g - h, x_g + h]
+        lo = max(0.0, xg[g] - h) - xg[g]
+        hi = min(length, xg[g] + h) - xg[g]
+        w = _hat_integral(hi, h) - _hat_integral(lo, h)
+        out[g] /= w
+    return out
+
+
+@jit
+def _hat_integral(s, h):
+    """∫_0^s (1 − |r|/h)/h dr for |s| ≤ h (odd in s)."""
+    a = abs(s)
+    v = (a - 0.5 * a * a / h) / h
+    return v if s >= 0 else -v
+
+
+def surface_elevation(particles, x_gauges, half_width: float, length: float,
+                      still_depth: float) -> np.ndarray:
+    """η at each gauge (m above still water)."""
+    xg = np.asarray(x_gauges, dtype=np.float64)
+    if xg.size == 0:
+        return np.zeros(0)
+    return _column_heights(particles.pos, particles.phase, particles.area, xg, half_width,
+                           length) - still_depth

@@ -1,0 +1,164 @@
+"""The hybrid particle-mesh model and its time step (Maljaars et al. 2017, Sections 3.1–3.5).
+
+Nothing is stored on the mesh between steps: the particles are the state. One step from t^n to
+t^{n+1} is this fixed sequence (DESIGN §1):
+
+1. locate      every particle knows its cell (kept up to date by the advection walk)
+2. to_mesh     P0 projection of ρ and u (Eqs. 4–5); empty cells take their neighbours' mean
+3. u*          u* = u^n + Δt g (Eq. 7)
+4. pressure    Δt ∫ (1/ρ)∇p·∇q = ∫ u*·∇q − ∮ h·n q, P1, p = 0 on Dirichlet nodes (Eq. 8)
+5. project     r = L2 projection of (1/ρ)∇p onto continuous P1 (Eq. 12), or r = (1/ρ)∇p if off
+6. correct     u^{n+1} = u* − Δt r, tested with P0 (Eq. 13): the cell mean of r
+7. to_particles vertex averaging + wall conditions, sub-element interpolant, PIC/FLIP (Eq. 10)
+8. advect      Ralston RK3 through the end-of-step interpolant (Eq. 11)
+"""
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .fem import GradientProjector, PressureSolver, cell_gradient
+from .mesh import TriangleMesh
+from .particles import Particles
+from .particles.kernels.advect import advect_rk3
+from .particles.kernels.locate import brute_force_locate
+from .transfer import VertexAverager, make_transfer
+
+
+class BlowUpError(RuntimeError):
+    """The solution is no longer finite or has left the domain; the message says where."""
+
+
+@dataclass
+class PhaseTimer:
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    def add(self, name: str, t0: float) -> float:
+        t1 = _time.perf_counter()
+        self.seconds[name] = self.seconds.get(name, 0.0) + (t1 - t0)
+        return t1
+
+
+@dataclass
+class StepState:
+    """Mesh fields of the last step (for output and diagnostics only: never read back)."""
+    pressure: np.ndarray | None = None
+    cell_u: np.ndarray | None = None
+    cell_rho: np.ndarray | None = None
+    n_empty: int = 0
+    n_clamped: int = 0
+    n_removed: dict[int, int] = field(default_factory=dict)
+
+
+class Model:
+    """Mesh + particles + the operators of the P0–P1 scheme. ``step(dt)`` advances one Δt."""
+
+    def __init__(self, mesh: TriangleMesh, particles: Particles, *, gravity: float,
+                 transfer, project_gradient: bool, open_boundaries: tuple[str, ...] = (),
+                 pressure_reference: tuple[float, float] | None = None):
+        self.mesh = mesh
+        self.particles = particles
+        self.gravity = np.array([0.0, -float(gravity)])
+        self.transfer = transfer
+        self.project_gradient = bool(project_gradient)
+        self.is_open = np.array([name in open_boundaries for name in mesh.boundary_names])
+        if self.is_open.any():
+            dirichlet = np.unique(np.concatenate(
+                [mesh.boundary_nodes(n) for n in open_boundaries]))
+        else:
+            ref = np.asarray(pressure_reference if pressure_reference is not None
+                             else (mesh.nodes[:, 0].min(), mesh.nodes[:, 1].max()))
+            dirichlet = np.array([int(np.argmin(np.sum((mesh.nodes - ref) ** 2, axis=1)))])
+        self.dirichlet = dirichlet
+        self.pressure_solver = PressureSolver(mesh, dirichlet)
+        self.projector = GradientProjector(mesh, self.pressure_solver.pattern)
+        self.averager = VertexAverager(mesh, self.is_open)
+        self.wall_velocity = np.zeros((len(mesh.boundary_names), 2))
+        self.timer = PhaseTimer()
+        self.last = StepState()
+        self.time = 0.0
+        self.n_steps = 0
+
+    # ---- the step -----------------------------------------------------------------------
+    def step(self, dt: float) -> None:
+        mesh, parts, tm = self.mesh, self.particles, self.timer
+        t0 = _time.perf_counter()
+        # 2. particle → mesh (P0 means)
+        f = self.transfer.to_mesh(parts, mesh)
+        t0 = tm.add("to_mesh", t0)
+        vu_old = self.averager(f.u, self.wall_velocity)
+        # 3. intermediate velocity (Eq. 7)
+        ustar = f.u + dt * self.gravity
+        # 4. pressure (Eq. 8); fixed walls: h·n = 0
+        p = self.pressure_solver.solve(f.rho, ustar, dt)
+        t0 = tm.add("pressure", t0)
+        # 5.–6. gradient (projected, Eq. 12) and correction (Eq. 13)
+        grad = cell_gradient(p, mesh.triangles, mesh.shape_gradients) / f.rho[:, None]
+        if self.project_gradient:
+            r = self.projector.project(grad)
+            r_cell = r[mesh.triangles].mean(axis=1)
+        else:
+            r_cell = grad
+        u_new = np.ascontiguousarray(ustar - dt * r_cell)
+        t0 = tm.add("projection", t0)
+        # 7. mesh → particle (vertex values with wall conditions, PIC/FLIP)
+        vu_new = self.averager(u_new, self.wall_velocity)
+        self.transfer.to_particles(parts, mesh, f.u, vu_old, u_new, vu_new)
+        t0 = tm.add("to_particles", t0)
+        # 8. advection + relocation
+        status = np.empty(parts.n, dtype=np.int64)
+        advect_rk3(parts.pos, parts.cell, mesh.inverse_maps, mesh.neighbours, mesh.triangles,
+                   mesh.nodes, u_new, vu_new, dt, self.is_open, status)
+        self._handle_status(status)
+        tm.add("advect", t0)
+        self.last = StepState(pressure=p, cell_u=u_new, cell_rho=f.rho, n_empty=f.n_empty,
+                              n_clamped=int(np.count_nonzero(status == 2)),
+                              n_removed=self.last.n_removed)
+        self.n_steps += 1
+        self.time += dt
+
+    def _handle_status(self, status: np.ndarray) -> None:
+        lost = np.flatnonzero(status == 3)
+        parts = self.particles
+        for p in lost:  # rare: walk did not converge; fall back to the exhaustive search
+            c, inside = brute_force_locate(parts.pos[p, 0], parts.pos[p, 1],
+                                           self.mesh.inverse_maps)
+            if not inside:
+                raise BlowUpError(f"particle {p} at {parts.pos[p].tolist()} is outside the mesh "
+                                  f"(nearest cell {c}); the flow has blown up or the mesh moved "
+                                  "past it — reduce time.dt")
+            parts.cell[p] = c
+        gone = status == 1
+        if gone.any():
+            ph, cnt = np.unique(parts.phase[gone], return_counts=True)
+            removed = dict(self.last.n_removed)
+            for k, v in zip(ph.tolist(), cnt.tolist()):
+                removed[k] = removed.get(k, 0) + v
+            self.last.n_removed = removed
+            parts.keep(~gone)
+
+    # ---- health -------------------------------------------------------------------------
+    def check_finite(self) -> None:
+        parts = self.particles
+        for name, arr in (("velocity", parts.vel), ("position", parts.pos)):
+            bad = ~np.isfinite(arr).all(axis=1)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise BlowUpError(f"particle {i} has a non-finite {name} {arr[i].tolist()} "
+                                  f"(cell {int(parts.cell[i])}) after step {self.n_steps}, "
+                                  f"t = {self.time:.6g} s; reduce time.dt or raise "
+                                  "transfer.pic_fraction")
+        if self.last.pressure is not None and not np.isfinite(self.last.pressure).all():
+            i = int(np.flatnonzero(~np.isfinite(self.last.pressure))[0])
+            raise BlowUpError(f"pressure is not finite at node {i} "
+                              f"({self.mesh.nodes[i].tolist()}) after step {self.n_steps}, "
+                              f"t = {self.time:.6g} s")
+
+    def max_courant(self, dt: float) -> float:
+        """max |u_cell| Δt / h over cells, with h = √(2 A) (the cell's edge on a regular mesh)."""
+        if self.last.cell_u is None:
+            return 0.0
+        h = np.sqrt(2.0 * self.mesh.areas)
+        return float(np.max(np.linalg.norm(self.last.cell_u, axis=1) * dt / h))

@@ -1,0 +1,79 @@
+"""PNG plots of gauge records and energy histories, drawn on a bare ``Figure`` (no pyplot state)."""
+from __future__ import annotations
+
+import io
+import os
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from .files import atomic_write_bytes
+
+
+def _save(fig: Figure, path: str | os.PathLike) -> Path:
+    """Render ``fig`` to PNG and write it atomically to ``path``."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=120)
+    return atomic_write_bytes(path, buf.getvalue())
+
+
+def plot_gauges(t, eta: dict[str, np.ndarray], theory: dict[str, np.ndarray] | None,
+                path: str | os.PathLike, title: str = "") -> Path:
+    """Plot one subplot per gauge: simulated η(t) as a line, theory (if given) dashed; save a PNG."""
+    if not eta:
+        raise ValueError("plot_gauges: no gauge records given")
+    t = np.asarray(t, dtype=float)
+    theory = theory or {}
+    for name in theory:
+        if name not in eta:
+            raise ValueError(f"plot_gauges: theory given for unknown gauge {name!r}")
+    n = len(eta)
+    fig = Figure(figsize=(8.0, 1.0 + 2.0 * n), layout="constrained")
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (name, y) in zip(axes, eta.items()):
+        y = np.asarray(y, dtype=float)
+        if y.shape != t.shape:
+            raise ValueError(f"plot_gauges: gauge {name!r} has shape {y.shape}, t has {t.shape}")
+        ax.plot(t, y, "-", lw=1.2, label="simulation")
+        if name in theory:
+            yt = np.asarray(theory[name], dtype=float)
+            if yt.shape != t.shape:
+                raise ValueError(f"plot_gauges: theory for {name!r} has shape {yt.shape}, t has {t.shape}")
+            ax.plot(t, yt, "--", lw=1.0, color="k", label="theory")
+        ax.set_ylabel("η (m)")
+        ax.set_title(str(name), fontsize="medium", loc="left")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize="small")
+    axes[-1].set_xlabel("t (s)")
+    if title:
+        fig.suptitle(title)
+    return _save(fig, path)
+
+
+def plot_energy(t, kinetic, potential, path: str | os.PathLike, title: str = "") -> Path:
+    """Plot kinetic, potential and total energy normalised by the initial potential energy; save a PNG.
+
+    The inputs are the raw energies; they are divided by ``potential[0]`` (the paper's Fig. 4).
+    """
+    t = np.asarray(t, dtype=float)
+    ek = np.asarray(kinetic, dtype=float)
+    ep = np.asarray(potential, dtype=float)
+    if not (t.shape == ek.shape == ep.shape) or t.ndim != 1 or t.size == 0:
+        raise ValueError(f"plot_energy: t, kinetic, potential must be equal-length 1-D arrays, "
+                         f"got shapes {t.shape}, {ek.shape}, {ep.shape}")
+    e0 = ep[0]
+    if not np.isfinite(e0) or e0 == 0.0:
+        raise ValueError(f"plot_energy: initial potential energy {e0} cannot normalise the energies")
+    fig = Figure(figsize=(8.0, 4.0), layout="constrained")
+    ax = fig.subplots()
+    ax.plot(t, ek / e0, "-", label="kinetic")
+    ax.plot(t, ep / e0, "-", label="potential")
+    ax.plot(t, (ek + ep) / e0, "-", color="k", label="total")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("E / E_p,0")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best")
+    if title:
+        ax.set_title(title)
+    return _save(fig, path)

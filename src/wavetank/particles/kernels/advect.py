@@ -1,0 +1,60 @@
+"""Particle advection (Eq. 11) with Ralston's third-order Runge–Kutta scheme,
+
+    k1 = ũ(x),  k2 = ũ(x + Δt k1 / 2),  k3 = ũ(x + 3 Δt k2 / 4),
+    x ← x + Δt (2 k1 + 3 k2 + 4 k3) / 9,
+
+using the frozen end-of-step mesh velocity and the same sub-element interpolant as the velocity
+update. Each stage point is located by walking from the previous cell. A stage point beyond a
+wall is pulled back inside its cell (free slip: the interpolant's normal velocity vanishes on
+walls, so this only catches round-off and corner overshoot). A final position beyond an *open*
+boundary marks the particle as gone (``status = 1``).
+"""
+from __future__ import annotations
+
+from ...jit import inline, jit_parallel, prange
+from ...transfer.interpolant import interpolate
+from .locate import FOUND, HIT_BOUNDARY, barycentric, clamp_into, walk
+
+MAX_STEPS = 10_000
+
+
+@inline
+def _velocity(x, y, c, imap, nbr, tri, nodes, cu, vu):
+    c, s, t = walk(x, y, c, imap, nbr, MAX_STEPS)
+    if s != FOUND:
+        x, y = clamp_into(imap, tri, nodes, c, x, y)
+    l0, l1, l2 = barycentric(imap, c, x, y)
+    ux, uy = interpolate(c, l0, l1, l2, tri, cu, vu)
+    return ux, uy, c
+
+
+@jit_parallel
+def advect_rk3(pos, cell, imap, nbr, tri, nodes, cu, vu, dt, is_open, status):
+    """Moves ``pos`` in place and updates ``cell``; ``status[p]``: 0 inside, 1 left through an
+    open boundary, 2 clamped back at a wall, 3 walk lost (needs the brute-force fallback)."""
+    n = pos.shape[0]
+    for p in prange(n):
+        x = pos[p, 0]
+        y = pos[p, 1]
+        c0 = cell[p]
+        k1x, k1y, c1 = _velocity(x, y, c0, imap, nbr, tri, nodes, cu, vu)
+        k2x, k2y, c2 = _velocity(x + 0.5 * dt * k1x, y + 0.5 * dt * k1y, c1,
+                                 imap, nbr, tri, nodes, cu, vu)
+        k3x, k3y, c3 = _velocity(x + 0.75 * dt * k2x, y + 0.75 * dt * k2y, c2,
+                                 imap, nbr, tri, nodes, cu, vu)
+        xn = x + dt * (2.0 * k1x + 3.0 * k2x + 4.0 * k3x) / 9.0
+        yn = y + dt * (2.0 * k1y + 3.0 * k2y + 4.0 * k3y) / 9.0
+        c, s, t = walk(xn, yn, c3, imap, nbr, MAX_STEPS)
+        st = 0
+        if s == HIT_BOUNDARY:
+            if is_open[t]:
+                st = 1
+            else:
+                xn, yn = clamp_into(imap, tri, nodes, c, xn, yn)
+                st = 2
+        elif s != FOUND:
+            st = 3
+        pos[p, 0] = xn
+        pos[p, 1] = yn
+        cell[p] = c
+        status[p] = st

@@ -1,0 +1,45 @@
+"""Seeding: a lattice of spacing Δx_p over the domain, water below η0(x) and air above."""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .kernels.locate import FOUND, locate_all
+from .state import AIR, WATER, Particles
+
+
+def lattice_positions(length: float, height: float, spacing: float) -> np.ndarray:
+    nx = int(round(length / spacing))
+    ny = int(round(height / spacing))
+    hx, hy = length / nx, height / ny
+    xs = (np.arange(nx) + 0.5) * hx
+    ys = (np.arange(ny) + 0.5) * hy
+    X, Y = np.meshgrid(xs, ys, indexing="xy")
+    return np.stack([X.ravel(), Y.ravel()], axis=1), hx * hy
+
+
+def initial_cells(mesh, pos: np.ndarray) -> np.ndarray:
+    """Locate points with no previous cell: nearest centroid as the guess, then walk."""
+    tree = cKDTree(mesh.centroids)
+    _, guess = tree.query(pos)
+    cell = guess.astype(np.int64)
+    status = np.empty(pos.shape[0], dtype=np.int64)
+    tag = np.empty(pos.shape[0], dtype=np.int64)
+    locate_all(pos, cell, mesh.inverse_maps, mesh.neighbours, 10_000, status, tag)
+    bad = np.flatnonzero(status != FOUND)
+    if bad.size:
+        raise ValueError(f"{bad.size} seeded particle(s) lie outside the mesh, first at "
+                         f"{pos[bad[0]].tolist()}")
+    return cell
+
+
+def seed_two_phase(mesh, length: float, height: float, spacing: float, eta0,
+                   rho_water: float, rho_air: float) -> Particles:
+    """eta0: callable x → surface height above the bed."""
+    pos, area = lattice_positions(length, height, spacing)
+    water = pos[:, 1] < eta0(pos[:, 0])
+    phase = np.where(water, WATER, AIR).astype(np.int8)
+    rho = np.where(water, rho_water, rho_air).astype(np.float64)
+    vel = np.zeros_like(pos)
+    cell = initial_cells(mesh, pos)
+    return Particles(pos=pos, vel=vel, rho=rho, phase=phase, cell=cell, area=area)

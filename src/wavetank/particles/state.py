@@ -1,0 +1,31 @@
+"""Particle state as a struct of arrays. Every particle knows its cell."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+WATER, AIR = 0, 1
+PHASE_NAMES = ("water", "air")
+
+
+@dataclass(eq=False)
+class Particles:
+    pos: np.ndarray     # (n, 2) float64
+    vel: np.ndarray     # (n, 2) float64
+    rho: np.ndarray     # (n,) float64
+    phase: np.ndarray   # (n,) int8: WATER or AIR
+    cell: np.ndarray    # (n,) int64
+    area: float         # area (m² per m width) each particle represents at seeding
+
+    @property
+    def n(self) -> int:
+        return self.pos.shape[0]
+
+    def count(self, phase: int) -> int:
+        return int(np.count_nonzero(self.phase == phase))
+
+    def keep(self, mask: np.ndarray) -> None:
+        """Drop the particles where ``mask`` is False (all arrays together)."""
+        for name in ("pos", "vel", "rho", "phase", "cell"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[mask]))

@@ -1,0 +1,76 @@
+"""Cell → vertex averaging for the sub-element interpolant (Fig. 1b), with the wall conditions.
+
+Vertex value = area-weighted mean of the cells around the vertex. On a wall vertex the normal
+component is then set to the wall's normal velocity (0 on fixed walls, the paddle velocity on a
+wavemaker): free slip, so particles neither cross walls nor lag behind a moving one. Where two
+walls of different direction meet (a corner) both normal components are imposed. Open
+boundaries impose nothing.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+
+class VertexAverager:
+    def __init__(self, mesh, is_open: np.ndarray):
+        self.mesh = mesh
+        self.is_open = np.asarray(is_open, dtype=bool)
+        nc, nv = mesh.n_cells, mesh.n_nodes
+        rows = mesh.triangles.ravel()
+        cols = np.repeat(np.arange(nc), 3)
+        self._incidence = sp.csr_matrix((np.ones(3 * nc), (rows, cols)), shape=(nv, nc))
+        self.refresh_geometry()
+
+    def refresh_geometry(self) -> None:
+        m = self.mesh
+        W = self._incidence @ sp.diags(m.areas)
+        w = np.asarray(W.sum(axis=1)).ravel()
+        self._avg = (sp.diags(1.0 / w) @ W).tocsr()
+        self._build_constraints()
+
+    def _build_constraints(self) -> None:
+        m = self.mesh
+        normals = m.boundary_edge_normals()
+        tags = m.boundary_edge_tags
+        wall = ~self.is_open[tags]
+        per_node: dict[int, list[tuple[np.ndarray, int]]] = {}
+        for (a, b), n, t in zip(m.boundary_edges[wall], normals[wall], tags[wall]):
+            for v in (int(a), int(b)):
+                lst = per_node.setdefault(v, [])
+                if not any(abs(float(n @ q)) > 0.999 and t == tt for q, tt in lst):
+                    lst.append((n, int(t)))
+        one_nodes, one_n, one_t = [], [], []
+        two_nodes, two_n, two_t = [], [], []
+        for v, lst in per_node.items():
+            # merge (nearly) parallel normals of the same tag: average them
+            n0, t0 = lst[0]
+            others = [(n, t) for n, t in lst[1:] if abs(float(n @ n0)) < 0.999]
+            if not others:
+                navg = np.mean([n for n, _ in lst], axis=0)
+                navg /= np.linalg.norm(navg)
+                one_nodes.append(v); one_n.append(navg); one_t.append(t0)
+            else:
+                # the most different pair
+                n1, t1 = min(others, key=lambda q: abs(float(q[0] @ n0)))
+                two_nodes.append(v); two_n.append([n0, n1]); two_t.append([t0, t1])
+        self.one_nodes = np.array(one_nodes, dtype=np.int64)
+        self.one_normal = np.array(one_n, dtype=float).reshape(-1, 2)
+        self.one_tag = np.array(one_t, dtype=np.int64)
+        self.two_nodes = np.array(two_nodes, dtype=np.int64)
+        self.two_normal = np.array(two_n, dtype=float).reshape(-1, 2, 2)
+        self.two_tag = np.array(two_t, dtype=np.int64).reshape(-1, 2)
+        self.two_inv = np.linalg.inv(self.two_normal) if len(two_nodes) else np.zeros((0, 2, 2))
+
+    def __call__(self, cell_u: np.ndarray, wall_velocity: np.ndarray) -> np.ndarray:
+        """cell_u (nc, 2), wall_velocity (n_tags, 2) → vertex velocities (nv, 2)."""
+        vu = self._avg @ cell_u
+        if self.one_nodes.size:
+            n = self.one_normal
+            target = np.einsum("ij,ij->i", wall_velocity[self.one_tag], n)
+            un = np.einsum("ij,ij->i", vu[self.one_nodes], n)
+            vu[self.one_nodes] += (target - un)[:, None] * n
+        if self.two_nodes.size:
+            h = np.einsum("ikj,ikj->ik", wall_velocity[self.two_tag], self.two_normal)
+            vu[self.two_nodes] = np.einsum("ijk,ik->ij", self.two_inv, h)
+        return vu
