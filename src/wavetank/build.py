@@ -22,7 +22,8 @@ def build_model(case: Case, mesh=None) -> Model:
                                lambda x: case.initial.eta0(x, L),
                                case.fluid.rho_water, case.fluid.rho_air)
     transfer = make_transfer(case.transfer.scheme, pic_fraction=case.transfer.pic_fraction,
-                             rho_fallback=case.fluid.rho_air)
+                             rho_fallback=case.fluid.rho_air,
+                             weighting=case.transfer.weighting)
     open_b = ("top",) if case.boundaries.top == "open" else ()
     model = Model(mesh, particles, gravity=case.fluid.gravity, transfer=transfer,
                   project_gradient=case.solver.project_gradient, open_boundaries=open_b,

@@ -161,7 +161,7 @@ class Simulation:
                     if sched(step):
                         fn(model)
                 if bar is not None:
-                    bar.update(self.dt)
+                    bar.update(1)
         except BlowUpError as err:
             status, reason = "failed", str(err)
         except KeyboardInterrupt:
@@ -265,7 +265,11 @@ def _progress_bar(case: Case, enabled: bool):
         return None
     from tqdm import tqdm
 
-    total = case.time.end - case.time.start
-    return tqdm(total=total, unit="s sim", desc=case.run.name, dynamic_ncols=True,
-                bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.2f}/{total:.2f} s "
+    import sys
+
+    n_steps = int(round((case.time.end - case.time.start) / case.time.dt))
+    tty = sys.stderr.isatty()
+    return tqdm(total=n_steps, unit_scale=case.time.dt, desc=case.run.name, dynamic_ncols=True,
+                mininterval=0.5 if tty else 30.0, file=sys.stderr,
+                bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n_fmt}/{total_fmt} s "
                            "[{elapsed}<{remaining}]")

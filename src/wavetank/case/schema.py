@@ -70,6 +70,9 @@ class Transfer(_Table):
 
     scheme: Literal["pic_flip"] = "pic_flip"
     pic_fraction: float = Field(0.02, ge=0.0, le=1.0, description="α in Eq. 10")
+    weighting: Literal["unweighted", "mass"] = Field(
+        "unweighted", description="P0 velocity fit: 'unweighted' (Eq. 5 as printed) or 'mass' "
+        "(ρ-weighted: cell momentum / cell mass)")
 
 
 class Solver(_Table):

@@ -41,21 +41,33 @@ def fill_empty(values: np.ndarray, empty: np.ndarray, neighbours: np.ndarray,
 
 
 class PicFlip:
-    """Eqs. 4–5 (P0: cell means) and Eq. 10 (blend with PIC fraction α)."""
+    """Eqs. 4–5 (P0: cell means) and Eq. 10 (blend with PIC fraction α).
+
+    ``weighting = "unweighted"`` is Eq. 5 as printed: the cell velocity is the plain mean of its
+    particles' velocities. ``"mass"`` weights each particle by its density (momentum / mass).
+    Measured on the standing wave (40 × 20 cells, 80 000 particles, Δt = 0.005 s, α = 0.02):
+    the unweighted mean loses 70% of the water's energy in two periods, the mass-weighted one
+    keeps it within 3%, because at the 1000:1 interface the unweighted mean drags the water's
+    surface layer towards the opposite-moving air.
+    """
 
     name = "pic_flip"
 
-    def __init__(self, pic_fraction: float, rho_fallback: float):
+    def __init__(self, pic_fraction: float, rho_fallback: float, weighting: str = "unweighted"):
+        if weighting not in ("unweighted", "mass"):
+            raise ValueError(f"transfer.weighting = {weighting!r}: use 'unweighted' or 'mass'")
         self.alpha = float(pic_fraction)
         self.rho_fallback = float(rho_fallback)
+        self.mass_weighted = weighting == "mass"
 
     def to_mesh(self, particles, mesh) -> CellFields:
-        s = p0_sums(particles.cell, particles.rho, particles.vel, mesh.n_cells, get_threads())
+        s = p0_sums(particles.cell, particles.rho, particles.vel, mesh.n_cells, get_threads(),
+                    self.mass_weighted)
         count = s[:, 0]
         empty = count == 0
         inv = 1.0 / np.where(empty, 1.0, count)
         rho = s[:, 1] * inv
-        u = s[:, 2:4] * inv[:, None]
+        u = s[:, 3:5] / np.where(empty, 1.0, s[:, 2])[:, None]
         n_empty = int(empty.sum())
         if n_empty:
             rho = fill_empty(rho, empty, mesh.neighbours, self.rho_fallback)

@@ -1,0 +1,165 @@
+"""Slow, obvious twins of the numba kernels (STUMPY's ``tests/naive.py`` style).
+
+Written from the definitions, not from the kernels: barycentric coordinates by solving the 2 × 2
+system with ``numpy.linalg.solve``, point location by trying every cell, the sub-element
+interpolant by building the three sub-triangles around the barycentre and interpolating linearly
+on the one that holds the point, P0 sums with a dict, RK3 as the textbook formula. Nothing here
+imports ``wavetank``: the twins take plain arrays so they cannot share a bug with the code under
+test.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+TOL = 1e-12
+
+
+# ---------------------------------------------------------------- geometry
+
+def barycentric(nodes, tri, c, x, y):
+    """(λ0, λ1, λ2) of (x, y) in cell c: solve [v1 - v0, v2 - v0] (λ1, λ2) = p - v0."""
+    v0, v1, v2 = (np.asarray(nodes[k], dtype=float) for k in tri[c])
+    A = np.column_stack([v1 - v0, v2 - v0])
+    l1, l2 = np.linalg.solve(A, np.array([x, y], dtype=float) - v0)
+    return np.array([1.0 - l1 - l2, l1, l2])
+
+
+def barycentric_in_triangle(v0, v1, v2, x, y):
+    A = np.column_stack([np.subtract(v1, v0), np.subtract(v2, v0)])
+    l1, l2 = np.linalg.solve(A, np.array([x, y], dtype=float) - np.asarray(v0, dtype=float))
+    return np.array([1.0 - l1 - l2, l1, l2])
+
+
+def containing_cells(nodes, tri, x, y, tol=TOL):
+    """Every cell whose barycentric coordinates of (x, y) are all ≥ -tol (brute force)."""
+    return [c for c in range(len(tri)) if barycentric(nodes, tri, c, x, y).min() >= -tol]
+
+
+def brute_force_locate(nodes, tri, x, y, tol=TOL):
+    """(first containing cell, True), else (cell with the largest smallest coordinate, False)."""
+    best, best_min = 0, -np.inf
+    for c in range(len(tri)):
+        m = barycentric(nodes, tri, c, x, y).min()
+        if m >= -tol:
+            return c, True
+        if m > best_min:
+            best, best_min = c, m
+    return best, False
+
+
+def signed_area(a, b, c):
+    return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
+
+
+# ---------------------------------------------------------------- the sub-element interpolant
+
+def subtriangle_interpolate(nodes, tri, c, x, y, cell_value, vertex_values):
+    """Fig. 1: split cell c into (B, v1, v2), (B, v2, v0), (B, v0, v1) around its barycentre B,
+    which carries ``cell_value``; interpolate linearly on the sub-triangle holding (x, y).
+
+    ``vertex_values`` are the values at the cell's three vertices, in the cell's order. Values
+    may be scalars or vectors."""
+    v = [np.asarray(nodes[k], dtype=float) for k in tri[c]]
+    B = (v[0] + v[1] + v[2]) / 3.0
+    cv = np.asarray(cell_value, dtype=float)
+    vv = [np.asarray(vertex_values[k], dtype=float) for k in range(3)]
+    best, best_min = None, -np.inf
+    for i in range(3):                    # sub-triangle opposite vertex i
+        j, k = (i + 1) % 3, (i + 2) % 3
+        lam = barycentric_in_triangle(B, v[j], v[k], x, y)
+        if lam.min() > best_min:
+            best, best_min = (lam, j, k), lam.min()
+    lam, j, k = best
+    assert best_min >= -1e-9, "point is not in the cell"
+    return lam[0] * cv + lam[1] * vv[j] + lam[2] * vv[k]
+
+
+def velocity_at(nodes, tri, x, y, cell_u, vert_u):
+    """ũ(x, y): brute-force locate, then the sub-triangle interpolation."""
+    c, inside = brute_force_locate(nodes, tri, x, y)
+    assert inside, f"({x}, {y}) is outside the mesh"
+    return subtriangle_interpolate(nodes, tri, c, x, y, cell_u[c], vert_u[tri[c]])
+
+
+# ---------------------------------------------------------------- transfers
+
+def p0_sums(cell, rho, u, n_cells, mass_weighted):
+    """(n_cells, 5): count, Σρ, Σw, Σw u_x, Σw u_y with w = ρ (mass_weighted) or 1."""
+    acc: dict[int, list[float]] = {}
+    for p in range(len(cell)):
+        w = float(rho[p]) if mass_weighted else 1.0
+        s = acc.setdefault(int(cell[p]), [0.0, 0.0, 0.0, 0.0, 0.0])
+        s[0] += 1.0
+        s[1] += float(rho[p])
+        s[2] += w
+        s[3] += w * float(u[p, 0])
+        s[4] += w * float(u[p, 1])
+    out = np.zeros((n_cells, 5))
+    for c, s in acc.items():
+        out[c] = s
+    return out
+
+
+def p0_means(cell, rho, u, n_cells, mass_weighted):
+    """{cell: (mean ρ, (u_x, u_y))} for the non-empty cells."""
+    groups: dict[int, list[int]] = {}
+    for p in range(len(cell)):
+        groups.setdefault(int(cell[p]), []).append(p)
+    out = {}
+    for c, ps in groups.items():
+        r = np.array([rho[p] for p in ps])
+        uu = np.array([u[p] for p in ps])
+        w = r if mass_weighted else np.ones_like(r)
+        out[c] = (r.mean(), (w[:, None] * uu).sum(axis=0) / w.sum())
+    return out
+
+
+def pic_flip_update(u_p, u_new, u_old, alpha):
+    """Eq. 10: u_p ← α ũ_new + (1 − α)(u_p + ũ_new − ũ_old)."""
+    return alpha * u_new + (1.0 - alpha) * (u_p + u_new - u_old)
+
+
+def vertex_average(nodes, tri, cell_u):
+    """Area-weighted mean of the cells around each vertex (no wall conditions)."""
+    num = {}
+    den = {}
+    for c in range(len(tri)):
+        a = signed_area(*(nodes[k] for k in tri[c]))
+        for k in tri[c]:
+            num[int(k)] = num.get(int(k), 0.0) + a * np.asarray(cell_u[c], dtype=float)
+            den[int(k)] = den.get(int(k), 0.0) + a
+    return np.array([num[k] / den[k] for k in range(len(nodes))])
+
+
+# ---------------------------------------------------------------- advection
+
+def ralston_rk3(x, dt, vel):
+    """x ← x + dt (2 k1 + 3 k2 + 4 k3) / 9, k1 = u(x), k2 = u(x + dt k1/2), k3 = u(x + 3 dt k2/4)."""
+    x = np.asarray(x, dtype=float)
+    k1 = vel(x)
+    k2 = vel(x + 0.5 * dt * k1)
+    k3 = vel(x + 0.75 * dt * k2)
+    return x + dt * (2.0 * k1 + 3.0 * k2 + 4.0 * k3) / 9.0
+
+
+# ---------------------------------------------------------------- P1 finite elements
+
+def p1_gradients(v0, v1, v2):
+    """∇φ0, ∇φ1, ∇φ2 of the P1 hat functions on one triangle, from φ_i(v_j) = δ_ij."""
+    A = np.array([[1.0, v0[0], v0[1]], [1.0, v1[0], v1[1]], [1.0, v2[0], v2[1]]])
+    coef = np.linalg.solve(A, np.eye(3))       # column i: (a, b, c) of φ_i = a + b x + c y
+    return coef[1:, :].T                        # (3, 2)
+
+
+def dense_stiffness(nodes, tri):
+    """K_ij = ∫ ∇φ_i · ∇φ_j, assembled element by element into a dense matrix."""
+    n = len(nodes)
+    K = np.zeros((n, n))
+    for t in tri:
+        v = [nodes[k] for k in t]
+        a = signed_area(*v)
+        g = p1_gradients(*v)
+        for i in range(3):
+            for j in range(3):
+                K[t[i], t[j]] += a * g[i] @ g[j]
+    return K

@@ -1,0 +1,101 @@
+"""Physical invariants and a reduced standing wave, checked against theory.
+
+Tolerances are from the measured behaviour of the scheme (numbers in each test's comment), with
+margin, and are tight enough that a broken step (sign error, wrong projection, lost particles)
+fails them.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from wavetank import Simulation, build_model
+from wavetank.case import case_from_dict, load_case
+from wavetank.diagnostics.analysis import standing_wave_period
+from wavetank.output.timeseries import read_csv_series
+from wavetank.particles import WATER
+
+G = 9.81
+
+
+def rest_tank(depth: float, project: bool):
+    return build_model(case_from_dict({
+        "domain": {"length": 2.0, "height": 2.0},
+        "mesh": {"nx": 10, "ny": 10, "diagonal": "right"},
+        "initial": {"depth": depth, "surface": "flat"},
+        "particles": {"spacing": 0.02},
+        "solver": {"project_gradient": project},
+        "time": {"dt": 0.005, "end": 1.0},
+    }))
+
+
+@pytest.mark.parametrize("project", [True, False])
+def test_tank_at_rest_with_interface_on_cell_edges_stays_exactly_at_rest(project):
+    # Interface at y = 1.0 = a mesh line: every cell is pure water or pure air, the P0 density
+    # is constant along rows, and p = hydrostatic P1 balances ρg exactly. Measured: 1e-15 m/s.
+    m = rest_tank(1.0, project)
+    for _ in range(50):
+        m.step(0.005)
+    assert np.abs(m.particles.vel).max() < 1e-10
+    assert np.abs(m.last.cell_u).max() < 1e-10
+
+
+def test_tank_at_rest_interface_cutting_cells_eq12_suppresses_spurious_velocity():
+    # Interface at y = 1.09 cuts the row [1.0, 1.2]: the two triangles of each rectangle hold
+    # different water fractions, which no P1 pressure can balance (Section 3.5.2). After one
+    # step the spurious velocity is u ≈ Δt (g − r). Measured (max over water particles):
+    # 0.145 Δt g with Eq. 12, 0.59 Δt g without; after 20 steps 0.07 vs 0.47 m/s.
+    dt = 0.005
+    first, later = {}, {}
+    for project in (True, False):
+        m = rest_tank(1.09, project)
+        water = m.particles.phase == WATER
+        m.step(dt)
+        first[project] = np.linalg.norm(m.particles.vel[water], axis=1).max() / (dt * G)
+        for _ in range(19):
+            m.step(dt)
+        later[project] = np.linalg.norm(m.particles.vel[m.particles.phase == WATER], axis=1).max()
+    assert first[True] < 0.25
+    assert first[False] > 0.4
+    assert first[True] < 0.5 * first[False]
+    assert later[True] < 0.5 * later[False]
+    assert later[True] < 0.15
+
+
+def reduced_standing_wave(weighting: str, end: float):
+    case = load_case(None, [f"transfer.weighting={weighting}", f"time.end={end}",
+                            "output.fields_interval=1000", "output.particles_interval=1000",
+                            "output.plots=false", "output.progress=false"])
+    return case
+
+
+@pytest.mark.parametrize("weighting", ["mass", "unweighted"])
+def test_reduced_standing_wave_period_energy_volume(tmp_path, weighting):
+    # The built-in default: Table 1 at half the mesh resolution and 2.5x the particle spacing
+    # (40 x 20, 80 000 particles, Δt = 0.005 s), run for two linear periods.
+    T = standing_wave_period(2 * math.pi / 20.0, 5.0)
+    case = reduced_standing_wave(weighting, end=round(2.05 * T, 3))
+    s = Simulation(case, tmp_path / weighting).run()
+    assert s["status"] == "completed"
+    assert s["particles_water"] == s["particles_water_initial"]  # closed basin: none lost
+    assert abs(s["volume_drift"]) < 1e-12                       # particle count × area
+    cols, data = read_csv_series(tmp_path / weighting / "energy.csv")
+    e = dict(zip(cols, data.T))
+    total = e["total"]
+    print(weighting, {k: s[k] for k in ("period_measured", "period_theory")},
+          "E(2T) =", total[int(np.argmin(np.abs(e["t"] - 2 * T)))])
+    assert total[0] == pytest.approx(1.0)
+    i2 = int(np.argmin(np.abs(e["t"] - 2 * T)))
+    if weighting == "mass":
+        # Measured: period +3.0% (coarse mesh), energy +2.9% after two periods.
+        assert abs(s["period_measured"] / T - 1) < 0.05
+        assert abs(total[i2] - 1.0) < 0.08
+    else:
+        # Eq. 5 as printed: strongly dissipative at the interface. Measured: 70% loss at 2T,
+        # period +3.4%.
+        # It must dissipate (not gain) and still oscillate at about the right period.
+        assert abs(s["period_measured"] / T - 1) < 0.08
+        assert 0.2 < total[i2] < 0.8
+        assert np.all(np.diff(total[::20]) < 0.02)
