@@ -165,6 +165,20 @@ def test_walk_reports_the_boundary_it_hits(mesh, side):
             assert t == want
             assert (-1 - want) in mesh.neighbours[c]     # it stopped at a cell on that side
             assert not naive.containing_cells(mesh.nodes, mesh.triangles, x, y)
+            # the point is beyond boundary edges of that cell only: no interior edge is left to
+            # cross (-1e-9: clear of the 1e-12 threshold by far more than the round-off)
+            lam = naive.barycentric(mesh.nodes, mesh.triangles, c, x, y)
+            assert np.all(mesh.neighbours[c][lam < -1e-9] < 0), (side, d, lam)
+            if d <= 1e-6:
+                # ... and at the right one: the cell whose edge on that side has the point's
+                # foot on it (the walk slides along the wall instead of stopping at the first
+                # wall cell it meets, else a clamped particle would jump along the wall).
+                # The foot may sit off the edge by O(d · cell aspect) ≤ 1e-5 at these d.
+                i = int(np.flatnonzero(mesh.neighbours[c] == -1 - want)[0])
+                e = mesh.nodes[mesh.triangles[c, [(i + 1) % 3, (i + 2) % 3]]]
+                k = 0 if side in ("bed", "top") else 1       # coordinate along the side
+                lo, hi = sorted(e[:, k])
+                assert lo - 1e-5 <= (x, y)[k] <= hi + 1e-5, (side, d, (x, y), e)
 
 
 def test_locate_all_reports_boundary_tags(mesh):
@@ -456,6 +470,10 @@ def test_advect_clamps_at_walls(mesh, side, vel):
     assert np.all((new[:, 0] >= 0) & (new[:, 0] <= L) & (new[:, 1] >= 0) & (new[:, 1] <= H))
     for p in range(pos.shape[0]):
         assert twin_min_bary(mesh, cell[p], *new[p]) >= INSIDE
+    # clamping pulls a particle back along the line to a vertex of its cell, so it lands near
+    # where it would have gone: within overshoot (0.09) × cell aspect (≤ 1.4) + the way it came
+    ballistic = near + dt * np.array(vel)
+    assert np.max(np.linalg.norm(new[:10] - ballistic, axis=1)) < 0.25
     # the free particles moved by exactly dt·u (a uniform field is reproduced exactly)
     np.testing.assert_allclose(new[10:], far + dt * np.array(vel), rtol=0, atol=TOL)
 
@@ -550,7 +568,7 @@ TWIN_SCRIPT = textwrap.dedent("""
     import sys
     import numpy as np
     import numba
-    sys.path.insert(0, {tests!r})
+    sys.path.insert(0, TESTS_DIR)
     import naive
     assert numba.config.DISABLE_JIT
     from wavetank.mesh import rectangle_mesh
@@ -562,8 +580,17 @@ TWIN_SCRIPT = textwrap.dedent("""
     for x, y in rng.uniform(0, 1, (15, 2)):
         c, s, t = walk(x, y, int(rng.integers(m.n_cells)), m.inverse_maps, m.neighbours, 1000)
         assert s == FOUND and c in naive.containing_cells(m.nodes, m.triangles, x, y), (x, y)
-    c, s, t = walk(0.5, -0.01, 0, m.inverse_maps, m.neighbours, 1000)
-    assert (s, t) == (HIT_BOUNDARY, m.tag("bed")), (s, t)
+    outside = {"bed": lambda s, d: (s, -d), "right": lambda s, d: (1 + d, s),
+               "top": lambda s, d: (s, 1 + d), "left": lambda s, d: (-d, s)}
+    for side, f in outside.items():
+        for s_ in (0.3, 0.5, 0.7):
+            for d in (1e-6, 0.05, 0.2):
+                x, y = f(s_, d)
+                c, s, t = walk(x, y, int(rng.integers(m.n_cells)), m.inverse_maps,
+                               m.neighbours, 1000)
+                assert (s, t) == (HIT_BOUNDARY, m.tag(side)), (side, x, y, s, t)
+                lam = naive.barycentric(m.nodes, m.triangles, c, x, y)
+                assert np.all(m.neighbours[c][lam < -1e-9] < 0), (side, x, y, lam)
     pos = rng.uniform(0, 1, (10, 2))
     cell = np.zeros(10, dtype=np.int64)
     st = np.empty(10, dtype=np.int64); tg = np.empty(10, dtype=np.int64)
@@ -583,7 +610,7 @@ TWIN_SCRIPT = textwrap.dedent("""
 
 def test_kernels_match_twins_with_jit_disabled():
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    script = TWIN_SCRIPT.format(tests=str(Path(__file__).parent))
+    script = TWIN_SCRIPT.replace("TESTS_DIR", repr(str(Path(__file__).parent)))
     r = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
                        timeout=300)
     assert r.returncode == 0, r.stderr

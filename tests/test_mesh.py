@@ -121,8 +121,8 @@ def test_node_cells_lists_the_cells_around_each_node(case):
 def test_shape_gradients_match_twin(case):
     m, _, _ = case
     for c in range(m.n_cells):
-        np.testing.assert_allclose(m.shape_gradients[c], naive.p1_gradients(*m.nodes[m.triangles[c]]),
-                                   rtol=1e-12, atol=1e-12)
+        want = naive.p1_gradients(*m.nodes[m.triangles[c]])
+        np.testing.assert_allclose(m.shape_gradients[c], want, rtol=1e-12, atol=1e-12)
 
 
 def test_inverting_move_raises_and_leaves_the_mesh_alone():
@@ -173,10 +173,6 @@ def test_untagged_boundary_edge_is_an_error():
         bad.neighbours
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "TriangleMesh.moved keeps the caller's array without copying (np.ascontiguousarray is a "
-    "no-op on a contiguous float64 array), so a caller who reuses its buffer changes the mesh "
-    "behind its back: the inversion check is bypassed and the geometry caches go stale"))
 def test_moved_does_not_alias_the_callers_array():
     m = rectangle_mesh(2.0, 1.0, 2, 2, "right")
     buf = m.nodes.copy()

@@ -270,8 +270,9 @@ def test_pressure_with_p0_gradient_converges(exact, grad, dirichlet):
 
     With a single reference node (closed basin) the level is pinned by one nodal value, whose
     error decays only like h² |log h| (measured rates for n = 8..64: 1.53, 1.61, 1.68 quadratic,
-    1.54, 1.66, 1.73 sine; the log factor alone predicts 1.58, 1.68, 1.74), so there the rate is checked modulo a constant
-    (which the velocity never sees), and the pinned rate only for its upward trend."""
+    1.54, 1.66, 1.73 sine; the log factor alone predicts 1.58, 1.68, 1.74), so there the rate
+    is checked modulo a constant (which the velocity never sees), and the pinned rate only for
+    its upward trend."""
     errs, errs_mod = pressure_p0_convergence(exact, grad, dirichlet)
     r, r_mod = rates(errs), rates(errs_mod)
     print(f"\nPressureSolver, P0 u* = ∇p ({exact.__name__}, {dirichlet.__name__}): "

@@ -134,11 +134,17 @@ class Simulation:
                        if parts else None)
         n_water0 = model.particles.count(WATER)
 
+        written: set[tuple[str, int]] = set()
+
         def snapshot(step: int, force: bool = False) -> None:
-            if fields and (force or sched_fields(step)) and model.last.pressure is not None:
+            # fields need a solved step (no pressure exists at t = 0); the last step is forced
+            if (fields and (force or sched_fields(step)) and model.last.pressure is not None
+                    and ("f", step) not in written):
+                written.add(("f", step))
                 write_mesh_snapshot(fields, model.time, model.mesh.nodes, model.mesh.triangles,
                                     model.last.pressure, model.last.cell_u, model.last.cell_rho)
-            if parts and (force or sched_parts(step)):
+            if parts and (force or sched_parts(step)) and ("p", step) not in written:
+                written.add(("p", step))
                 p = model.particles
                 write_particle_snapshot(parts, model.time, p.pos, p.vel, p.phase,
                                         stride=case.output.particle_stride)
@@ -162,6 +168,9 @@ class Simulation:
                         fn(model)
                 if bar is not None:
                     bar.update(1)
+            if not sched_diag(step):
+                diag.sample(self.dt)          # the time series always reach the last step
+            snapshot(step, force=True)
         except BlowUpError as err:
             status, reason = "failed", str(err)
         except KeyboardInterrupt:

@@ -13,7 +13,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class _Table(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
 class Domain(_Table):
@@ -84,8 +84,9 @@ class Boundaries(_Table):
     """Left, right and bed are free-slip walls. The top is a wall or open (p = 0)."""
 
     top: Literal["wall", "open"] = "wall"
-    pressure_reference: tuple[float, float] | None = Field(
-        None, description="point whose nearest node has p = 0 when the top is a wall; "
+    pressure_reference: list[float] | None = Field(
+        None, min_length=2, max_length=2,
+        description="[x, y] of the point whose nearest node has p = 0 when the top is a wall; "
         "default: the top-left corner")
 
 
@@ -105,8 +106,8 @@ class Gauges(_Table):
 
 class Output(_Table):
     interval: float = Field(0.05, gt=0, description="energy, volume and gauge sampling (s)")
-    fields_interval: float | None = Field(1.0, gt=0, description="mesh snapshots (s); none: off")
-    particles_interval: float | None = Field(5.0, gt=0, description="particle snapshots (s); none: off")
+    fields_interval: float = Field(1.0, ge=0, description="mesh snapshots (s); 0: off")
+    particles_interval: float = Field(5.0, ge=0, description="particle snapshots (s); 0: off")
     particle_stride: int = Field(1, ge=1, description="write every n-th particle")
     plots: bool = True
     progress: bool = True

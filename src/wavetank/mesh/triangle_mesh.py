@@ -109,7 +109,7 @@ class TriangleMesh:
         """Move the nodes (connectivity fixed) and drop the geometry caches. Raises MeshError
         if a cell turns inside out."""
         old = self.nodes
-        self.nodes = np.ascontiguousarray(new_nodes, dtype=np.float64)
+        self.nodes = np.array(new_nodes, dtype=np.float64, order="C", copy=True)
         try:
             self.check()
         except MeshError:

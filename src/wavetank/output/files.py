@@ -10,11 +10,19 @@ from pathlib import Path
 import numpy as np
 
 
+def public_mode(fd_or_path) -> None:
+    """Give a ``mkstemp`` file (mode 0600) the permissions an ordinary ``open`` would (0666 & ~umask)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(fd_or_path, 0o666 & ~mask)
+
+
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically; readers see the old file or the new one, never half."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        public_mode(fd)
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()

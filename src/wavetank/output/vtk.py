@@ -9,7 +9,7 @@ from xml.sax.saxutils import quoteattr
 import meshio
 import numpy as np
 
-from .files import atomic_write_text
+from .files import atomic_write_text, public_mode
 
 
 def _pad3(a: np.ndarray, what: str) -> np.ndarray:
@@ -92,6 +92,7 @@ class PvdSeries:
         os.close(fd)
         try:
             meshio.write(tmp, mesh, file_format="vtu", binary=True)
+            public_mode(tmp)
             os.replace(tmp, target)
         except BaseException:
             if os.path.exists(tmp):
