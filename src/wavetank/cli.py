@@ -59,6 +59,10 @@ def _run(case, args) -> int:
     print(f"wavetank: {case.run.name}: {model.mesh.n_cells} cells, {p.n} particles "
           f"({p.count(0)} water, {p.count(1)} air), {sim.n_total} steps of {sim.dt:g} s "
           f"→ {out}", file=sys.stderr)
+    if model.wavemaker is not None:
+        rep = model.wavemaker.report()
+        print("  wavemaker: " + ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
+                                        for k, v in rep.items()), file=sys.stderr)
     try:
         summary = sim.run()
     except OSError as err:
@@ -68,7 +72,9 @@ def _run(case, args) -> int:
         print(f"wavetank: run failed: {err}", file=sys.stderr)
         return 1
     keys = ["status", "steps", "wall_seconds", "period_theory", "period_measured",
-            "energy_loss_after_4_periods", "amplitude_ratio_after_4_periods", "volume_drift"]
+            "energy_loss_after_4_periods", "amplitude_ratio_after_4_periods", "target_height",
+            "crest_height_t8", "crest_position_t8", "crest_position_theory_t8",
+            "celerity_measured", "celerity_theory", "volume_drift"]
     for k in keys:
         if k in summary and summary[k] is not None:
             v = summary[k]

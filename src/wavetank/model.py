@@ -10,7 +10,13 @@ t^{n+1} is this fixed sequence (DESIGN §1):
 5. project     r = L2 projection of (1/ρ)∇p onto continuous P1 (Eq. 12), or r = (1/ρ)∇p if off
 6. correct     u^{n+1} = u* − Δt r, tested with P0 (Eq. 13): the cell mean of r
 7. to_particles vertex averaging + wall conditions, sub-element interpolant, PIC/FLIP (Eq. 10)
-8. advect      Ralston RK3 through the end-of-step interpolant (Eq. 11)
+8. move mesh   a piston moves to X(t^{n+1}); the mesh stretches with it (geometry refreshed)
+9. advect      Ralston RK3 through the end-of-step interpolant (Eq. 11), walking each particle
+               from its cell on the moved mesh; air leaving the open top is removed
+10. reseed     cells at the open top that run short of particles get air (counted)
+
+With a wavemaker the piston's velocity U(t^{n+1}) enters as h·n in Eq. 8 and as the normal
+velocity of the interpolant on the piston's vertices (so particles neither cross nor lag it).
 """
 from __future__ import annotations
 
@@ -24,6 +30,8 @@ from .mesh import TriangleMesh
 from .particles import Particles
 from .particles.kernels.advect import advect_rk3
 from .particles.kernels.locate import brute_force_locate
+from .particles.reseed import reseed_air
+from .particles.state import AIR
 from .transfer import VertexAverager, make_transfer
 
 
@@ -49,7 +57,6 @@ class StepState:
     cell_rho: np.ndarray | None = None
     n_empty: int = 0
     n_clamped: int = 0
-    n_removed: dict[int, int] = field(default_factory=dict)
 
 
 class Model:
@@ -57,7 +64,8 @@ class Model:
 
     def __init__(self, mesh: TriangleMesh, particles: Particles, *, gravity: float,
                  transfer, project_gradient: bool, open_boundaries: tuple[str, ...] = (),
-                 pressure_reference: tuple[float, float] | None = None):
+                 pressure_reference=None, wavemaker=None, piston_tag: str = "left",
+                 reseed=None, rho_air: float = 1.0):
         self.mesh = mesh
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
@@ -76,23 +84,52 @@ class Model:
         self.projector = GradientProjector(mesh, self.pressure_solver.pattern)
         self.averager = VertexAverager(mesh, self.is_open)
         self.wall_velocity = np.zeros((len(mesh.boundary_names), 2))
+        self.wavemaker = wavemaker
+        self.piston_tag = mesh.tag(piston_tag)
+        self.stretch = None
+        if wavemaker is not None:
+            from .mesh.moving import PistonStretch
+            self.stretch = PistonStretch(mesh)
+            self._piston_edges = np.flatnonzero(mesh.boundary_edge_tags == self.piston_tag)
+        self.reseed = reseed            # None or (n_min, n_max, rng)
+        self.rho_air = float(rho_air)
+        self.created = {0: 0, 1: 0}
+        self.removed = {0: 0, 1: 0}
         self.timer = PhaseTimer()
         self.last = StepState()
         self.time = 0.0
         self.n_steps = 0
 
     # ---- the step -----------------------------------------------------------------------
+    def set_wall_velocity(self, t: float) -> None:
+        if self.wavemaker is not None:
+            self.wall_velocity[self.piston_tag] = (float(self.wavemaker.velocity(t)), 0.0)
+
+    def piston_flux(self) -> np.ndarray | None:
+        """∮ h·n φ_i over the piston edges (h = the wall velocity), per node."""
+        if self.wavemaker is None:
+            return None
+        m = self.mesh
+        e = m.boundary_edges[self._piston_edges]
+        n = m.boundary_edge_normals()[self._piston_edges]
+        length = np.linalg.norm(m.nodes[e[:, 1]] - m.nodes[e[:, 0]], axis=1)
+        hn = n @ self.wall_velocity[self.piston_tag]
+        return np.bincount(e.ravel(), weights=np.repeat(0.5 * hn * length, 2),
+                           minlength=m.n_nodes)
+
     def step(self, dt: float) -> None:
         mesh, parts, tm = self.mesh, self.particles, self.timer
         t0 = _time.perf_counter()
         # 2. particle → mesh (P0 means)
         f = self.transfer.to_mesh(parts, mesh)
         t0 = tm.add("to_mesh", t0)
+        self.set_wall_velocity(self.time)
         vu_old = self.averager(f.u, self.wall_velocity)
+        self.set_wall_velocity(self.time + dt)
         # 3. intermediate velocity (Eq. 7)
         ustar = f.u + dt * self.gravity
-        # 4. pressure (Eq. 8); fixed walls: h·n = 0
-        p = self.pressure_solver.solve(f.rho, ustar, dt)
+        # 4. pressure (Eq. 8); h·n = 0 on fixed walls, the paddle's velocity on the piston
+        p = self.pressure_solver.solve(f.rho, ustar, dt, self.piston_flux())
         t0 = tm.add("pressure", t0)
         # 5.–6. gradient (projected, Eq. 12) and correction (Eq. 13)
         grad = cell_gradient(p, mesh.triangles, mesh.shape_gradients) / f.rho[:, None]
@@ -107,15 +144,28 @@ class Model:
         vu_new = self.averager(u_new, self.wall_velocity)
         self.transfer.to_particles(parts, mesh, f.u, vu_old, u_new, vu_new)
         t0 = tm.add("to_particles", t0)
-        # 8. advection + relocation
+        # 8. the mesh follows the piston
+        if self.stretch is not None:
+            self.stretch.move_to(float(self.wavemaker.position(self.time + dt)))
+            self.pressure_solver.refresh_geometry()
+            self.projector.refresh_geometry()
+            self.averager.refresh_geometry(constraints=False)
+            t0 = tm.add("move_mesh", t0)
+        # 9. advection + relocation
         status = np.empty(parts.n, dtype=np.int64)
         advect_rk3(parts.pos, parts.cell, mesh.inverse_maps, mesh.neighbours, mesh.triangles,
                    mesh.nodes, u_new, vu_new, dt, self.is_open, status)
         self._handle_status(status)
-        tm.add("advect", t0)
+        t0 = tm.add("advect", t0)
+        # 10. reseeding at the open top
+        if self.reseed is not None:
+            n_min, n_max, rng = self.reseed
+            added, dropped = reseed_air(parts, mesh, u_new, n_min, n_max, self.rho_air, rng)
+            self.created[AIR] += added
+            self.removed[AIR] += dropped
+            tm.add("reseed", t0)
         self.last = StepState(pressure=p, cell_u=u_new, cell_rho=f.rho, n_empty=f.n_empty,
-                              n_clamped=int(np.count_nonzero(status == 2)),
-                              n_removed=self.last.n_removed)
+                              n_clamped=int(np.count_nonzero(status == 2)))
         self.n_steps += 1
         self.time += dt
 
@@ -133,10 +183,8 @@ class Model:
         gone = status == 1
         if gone.any():
             ph, cnt = np.unique(parts.phase[gone], return_counts=True)
-            removed = dict(self.last.n_removed)
             for k, v in zip(ph.tolist(), cnt.tolist()):
-                removed[k] = removed.get(k, 0) + v
-            self.last.n_removed = removed
+                self.removed[k] += v
             parts.keep(~gone)
 
     # ---- health -------------------------------------------------------------------------

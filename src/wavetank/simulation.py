@@ -23,7 +23,7 @@ from .build import build_model
 from .case import Case, case_to_toml
 from .diagnostics import analysis
 from .diagnostics.energy import water_energy
-from .diagnostics.gauges import surface_elevation
+from .diagnostics.gauges import surface_elevation, surface_profile
 from .model import BlowUpError, Model
 from .output.files import atomic_write_json, atomic_write_text
 from .output.timeseries import CsvSeries
@@ -51,7 +51,7 @@ class Diagnostics:
         self.case, self.model = case, model
         L = case.domain.length
         xs = list(case.gauges.x)
-        if not any(abs(x - 0.5 * L) < 1e-9 for x in xs):
+        if case.initial.surface == "cosine" and not any(abs(x - 0.5 * L) < 1e-9 for x in xs):
             xs.append(0.5 * L)           # the standing-wave analysis reads the gauge at L/2
         self.gauge_x = np.array(xs)
         self.gauge_half_width = case.gauges.width or 4.0 * case.particles.spacing
@@ -60,6 +60,7 @@ class Diagnostics:
         self.still_depth = self.volume0 / L
         self.e0 = e["potential"] if e["potential"] > 0 else 1.0
         self.rows_t, self.rows_e, self.rows_eta = [], [], []
+        self.profiles: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self.energy_csv = CsvSeries(
             out / "energy.csv",
             ["t", "kinetic", "potential", "total", "kinetic_J_per_m", "potential_J_per_m",
@@ -86,6 +87,20 @@ class Diagnostics:
                                 e["volume"], e["n_water"], m.particles.count(AIR),
                                 m.last.n_empty, m.max_courant(dt)])
         self.gauges_csv.append([m.time, *eta])
+
+    def profile(self, out: Path) -> tuple[np.ndarray, np.ndarray]:
+        """η(x) between the paddle (or x = 0) and the far wall, written to profile_t<t>.csv."""
+        m, c = self.model, self.case
+        x0 = float(m.mesh.nodes[:, 0].min())
+        dx = c.output.profile_spacing or 2.0 * c.particles.spacing
+        x, eta = surface_profile(m.particles, x0, c.domain.length, dx, self.gauge_half_width,
+                                 self.still_depth)
+        with CsvSeries(out / f"profile_t{m.time:g}.csv", ["x", "eta"],
+                       header={"t": f"{m.time:.6g}", "eta": "m above still water"}) as f:
+            for row in zip(x, eta):
+                f.append(row)
+        self.profiles[round(m.time, 9)] = (x, eta)
+        return x, eta
 
     def close(self) -> None:
         self.energy_csv.close()
@@ -133,6 +148,8 @@ class Simulation:
         sched_parts = (Every.interval(case.output.particles_interval, self.dt)
                        if parts else None)
         n_water0 = model.particles.count(WATER)
+        profile_steps = {int(round((tp - case.time.start) / self.dt))
+                         for tp in case.output.profile_times}
 
         written: set[tuple[str, int]] = set()
 
@@ -162,6 +179,8 @@ class Simulation:
                     model.check_finite()
                 if sched_diag(step):
                     diag.sample(self.dt)
+                if step in profile_steps:
+                    diag.profile(out)
                 snapshot(step)
                 for sched, fn in self.callbacks:
                     if sched(step):
@@ -209,6 +228,13 @@ class Simulation:
             "volume_drift": float((vol[-1] - vol[0]) / vol[0]) if len(vol) else None,
             "max_abs_volume_drift": float(np.max(np.abs(vol - vol[0])) / vol[0]) if len(vol) else None,
         }
+        names = {WATER: "water", AIR: "air"}
+        s["particles_created"] = {names[k]: v for k, v in model.created.items()}
+        s["particles_removed"] = {names[k]: v for k, v in model.removed.items()}
+        if model.wavemaker is not None:
+            s["wavemaker"] = model.wavemaker.report()
+        if case.wavemaker is not None and case.wavemaker.motion == "solitary":
+            s.update(solitary_metrics(case, model, diag))
         if case.initial.surface == "cosine":
             s.update(standing_wave_metrics(case, t, e, eta[:, list(diag.gauge_x).index(
                 next(x for x in diag.gauge_x if abs(x - 0.5 * case.domain.length) < 1e-9))],
@@ -261,6 +287,59 @@ def standing_wave_metrics(case: Case, t, e, eta_mid, depth) -> dict:
     if len(tc) >= 4:
         out["amplitude_ratio_after_4_periods"] = float(ec[3] / case.initial.amplitude)
         out["fourth_crest_time"] = float(tc[3])
+    return out
+
+
+def solitary_metrics(case: Case, model: Model, diag: Diagnostics, t_profile: float = 8.0) -> dict:
+    """Crest height and position from the profile at ``t_profile``, celerity from the gauges."""
+    from .waves import exact_celerity, first_order
+
+    H, d, g = case.wavemaker.height, case.initial.depth, case.fluid.gravity
+    wave1 = first_order(H, d, g)
+    out = {"target_height": H, "celerity_theory": exact_celerity(H, d, g),
+           "celerity_sqrt_g_d_plus_h": math.sqrt(g * (d + H)),
+           "crest_height_t8": None, "crest_position_t8": None,
+           "crest_position_theory_t8": None, "crest_position_theory_exact_celerity_t8": None,
+           "celerity_measured": None, "height_at_gauges": {}}
+    t0 = getattr(model.wavemaker, "t0", None)
+    prof = diag.profiles.get(round(t_profile, 9))
+    if prof is not None:
+        x, eta = prof
+        i = int(np.argmax(eta))
+        xc, ec = x[i], eta[i]
+        if 0 < i < len(x) - 1:                       # parabola through the top three samples
+            y0, y1, y2 = eta[i - 1], eta[i], eta[i + 1]
+            den = y0 - 2 * y1 + y2
+            if den < 0:
+                off = 0.5 * (y0 - y2) / den
+                xc = x[i] + off * (x[1] - x[0])
+                ec = y1 - 0.25 * (y0 - y2) * off
+        out["crest_height_t8"] = float(ec)
+        out["crest_height_t8_over_target"] = float(ec / H)
+        out["crest_position_t8"] = float(xc)
+        if t0 is not None:
+            out["crest_position_theory_t8"] = float(wave1.c * (t_profile - t0))
+            out["crest_position_theory_exact_celerity_t8"] = float(
+                out["celerity_theory"] * (t_profile - t0))
+    t, _, eta = diag.arrays()
+    peaks = []
+    for j, xg in enumerate(diag.gauge_x):
+        if xg <= 0.0 or xg >= case.domain.length:
+            continue
+        k = int(np.argmax(eta[:, j]))
+        if 0 < k < len(t) - 1 and eta[k, j] > 0.5 * H:
+            y0, y1, y2 = eta[k - 1, j], eta[k, j], eta[k + 1, j]
+            den = y0 - 2 * y1 + y2
+            off = 0.5 * (y0 - y2) / den if den < 0 else 0.0
+            peaks.append((float(xg), float(t[k] + off * (t[1] - t[0])),
+                          float(y1 - 0.25 * (y0 - y2) * off)))
+    peaks.sort()
+    out["height_at_gauges"] = {f"x{xg:g}": h / H for xg, _, h in peaks}
+    out["crest_time_at_gauges"] = {f"x{xg:g}": tc for xg, tc, _ in peaks}
+    if len(peaks) >= 2:
+        (xa, ta, _), (xb, tb, _) = peaks[0], peaks[-1]
+        out["celerity_measured"] = (xb - xa) / (tb - ta)
+        out["celerity_gauges"] = [xa, xb]
     return out
 
 

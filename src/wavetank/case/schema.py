@@ -71,8 +71,8 @@ class Transfer(_Table):
     scheme: Literal["pic_flip"] = "pic_flip"
     pic_fraction: float = Field(0.02, ge=0.0, le=1.0, description="α in Eq. 10")
     weighting: Literal["unweighted", "mass"] = Field(
-        "unweighted", description="P0 velocity fit: 'unweighted' (Eq. 5 as printed) or 'mass' "
-        "(ρ-weighted: cell momentum / cell mass)")
+        "mass", description="P0 velocity fit: 'mass' (ρ-weighted: cell momentum / cell mass; "
+        "the default, it measures best) or 'unweighted' (Eq. 5 as printed, for reproduction)")
 
 
 class Solver(_Table):
@@ -88,6 +88,57 @@ class Boundaries(_Table):
         None, min_length=2, max_length=2,
         description="[x, y] of the point whose nearest node has p = 0 when the top is a wall; "
         "default: the top-left corner")
+
+
+class Wavemaker(_Table):
+    """A piston on the left wall (x = X(t)); the mesh stretches between it and the far wall.
+
+    ``motion``: ``solitary`` (Goring 1978: dX/dt = c η/(d + η), with ``height`` H and the
+    ``theory`` of the wave it follows), ``sinusoid`` (``amplitude``, ``period``, ``ramp``) or
+    ``csv`` (a user's ``file`` of t, X rows).
+    """
+
+    kind: Literal["piston"] = "piston"
+    motion: Literal["solitary", "sinusoid", "csv"]
+    height: float | None = Field(None, gt=0, description="solitary wave height H (m)")
+    theory: Literal["first_order", "grimshaw"] = "first_order"
+    amplitude: float | None = Field(None, gt=0, description="sinusoid stroke amplitude (m)")
+    period: float | None = Field(None, gt=0, description="sinusoid period (s)")
+    ramp: float = Field(0.0, ge=0, description="sinusoid ramp-up time (s)")
+    file: str | None = Field(None, description="CSV of t, X (s, m) for motion = 'csv'")
+
+    @model_validator(mode="after")
+    def _needs(self) -> "Wavemaker":
+        need = {"solitary": ["height"], "sinusoid": ["amplitude", "period"], "csv": ["file"]}
+        for key in need[self.motion]:
+            if getattr(self, key) is None:
+                raise ValueError(f"wavemaker.motion = '{self.motion}' needs wavemaker.{key}")
+        return self
+
+    def spec(self) -> dict:
+        if self.motion == "solitary":
+            return {"kind": "solitary", "height": self.height, "theory": self.theory}
+        if self.motion == "sinusoid":
+            return {"kind": "sinusoid", "amplitude": self.amplitude, "period": self.period,
+                    "ramp": self.ramp}
+        return {"kind": "csv", "file": self.file}
+
+
+class Reseed(_Table):
+    """Keep every cell between ``min_per_cell`` and ``max_per_cell`` particles by adding or
+    removing *air* particles (water is never created or destroyed; every change is counted)."""
+
+    enabled: bool = True
+    min_per_cell: int = Field(4, ge=0)
+    max_per_cell: int = Field(200, ge=1)
+    seed: int = 12345
+
+    @model_validator(mode="after")
+    def _order(self) -> "Reseed":
+        if self.max_per_cell <= self.min_per_cell:
+            raise ValueError(f"reseed.max_per_cell = {self.max_per_cell} must exceed "
+                             f"reseed.min_per_cell = {self.min_per_cell}")
+        return self
 
 
 class Time(_Table):
@@ -109,6 +160,10 @@ class Output(_Table):
     fields_interval: float = Field(1.0, ge=0, description="mesh snapshots (s); 0: off")
     particles_interval: float = Field(5.0, ge=0, description="particle snapshots (s); 0: off")
     particle_stride: int = Field(1, ge=1, description="write every n-th particle")
+    profile_times: list[float] = Field(default_factory=list,
+                                       description="times (s) of free-surface profiles η(x)")
+    profile_spacing: float | None = Field(None, gt=0, description="profile sampling (m); "
+                                          "default: 2 Δx_p")
     plots: bool = True
     progress: bool = True
 
@@ -127,6 +182,8 @@ class Case(_Table):
     transfer: Transfer = Transfer()
     solver: Solver = Solver()
     boundaries: Boundaries = Boundaries()
+    wavemaker: Wavemaker | None = None
+    reseed: Reseed = Reseed()
     time: Time
     gauges: Gauges = Gauges()
     output: Output = Output()
@@ -161,6 +218,14 @@ class Case(_Table):
             if not (0.0 <= px <= L and 0.0 <= py <= H):
                 raise ValueError(f"boundaries.pressure_reference = {[px, py]} lies outside the "
                                  f"domain [0, {L}] × [0, {H}]")
+        if self.wavemaker is not None and self.boundaries.top != "open":
+            raise ValueError("a wavemaker pushes water into the flume: it needs "
+                             "boundaries.top = 'open' (p = 0, air leaves through the top); "
+                             f"got boundaries.top = '{self.boundaries.top}'")
+        for i, tp in enumerate(self.output.profile_times):
+            if not (self.time.start <= tp <= self.time.end):
+                raise ValueError(f"output.profile_times[{i}] = {tp} is outside the run "
+                                 f"[{self.time.start}, {self.time.end}] s")
         if self.time.start >= self.time.end:
             raise ValueError(f"time.end = {self.time.end} is not after time.start = "
                              f"{self.time.start}")

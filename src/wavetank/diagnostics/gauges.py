@@ -49,3 +49,43 @@ def surface_elevation(particles, x_gauges, half_width: float, length: float,
         return np.zeros(0)
     return _column_heights(particles.pos, particles.phase, particles.area, xg, half_width,
                            length) - still_depth
+
+
+@jit
+def _profile(pos, phase, area, x0, dx, n, h):
+    out = np.zeros(n)
+    for p in range(pos.shape[0]):
+        if phase[p] != WATER:
+            continue
+        x = pos[p, 0]
+        lo = int(np.ceil((x - h - x0) / dx))
+        hi = int(np.floor((x + h - x0) / dx))
+        if lo < 0:
+            lo = 0
+        if hi > n - 1:
+            hi = n - 1
+        for g in range(lo, hi + 1):
+            s = abs(x - (x0 + g * dx))
+            if s < h:
+                out[g] += area * (1.0 - s / h) / h
+    return out
+
+
+def surface_profile(particles, x_start: float, x_end: float, spacing: float,
+                    half_width: float, still_depth: float):
+    """η(x) on a uniform grid from ``x_start`` to ``x_end`` (the same hat kernel as the gauges,
+    normalised by its part inside [x_start, x_end]). Returns (x, η)."""
+    n = int(np.floor((x_end - x_start) / spacing)) + 1
+    x = x_start + spacing * np.arange(n)
+    col = _profile(particles.pos, particles.phase, particles.area, x_start, spacing, n,
+                   half_width)
+    lo = np.maximum(x_start, x - half_width) - x
+    hi = np.minimum(x_end, x + half_width) - x
+    w = _hat_cdf(hi, half_width) - _hat_cdf(lo, half_width)
+    return x, col / w - still_depth
+
+
+def _hat_cdf(s, h):
+    a = np.abs(s)
+    v = (a - 0.5 * a * a / h) / h
+    return np.sign(s) * v

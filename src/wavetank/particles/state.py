@@ -25,6 +25,13 @@ class Particles:
     def count(self, phase: int) -> int:
         return int(np.count_nonzero(self.phase == phase))
 
+    def append(self, *, pos, vel, rho, phase, cell) -> None:
+        self.pos = np.ascontiguousarray(np.concatenate([self.pos, pos]))
+        self.vel = np.ascontiguousarray(np.concatenate([self.vel, vel]))
+        self.rho = np.concatenate([self.rho, rho])
+        self.phase = np.concatenate([self.phase, phase.astype(np.int8)])
+        self.cell = np.concatenate([self.cell, cell.astype(np.int64)])
+
     def keep(self, mask: np.ndarray) -> None:
         """Drop the particles where ``mask`` is False (all arrays together)."""
         for name in ("pos", "vel", "rho", "phase", "cell"):

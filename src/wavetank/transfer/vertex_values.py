@@ -22,12 +22,15 @@ class VertexAverager:
         self._incidence = sp.csr_matrix((np.ones(3 * nc), (rows, cols)), shape=(nv, nc))
         self.refresh_geometry()
 
-    def refresh_geometry(self) -> None:
+    def refresh_geometry(self, constraints: bool = True) -> None:
+        """After the nodes move. ``constraints=False`` keeps the wall normals (a piston that
+        stays vertical does not turn any boundary)."""
         m = self.mesh
         W = self._incidence @ sp.diags(m.areas)
         w = np.asarray(W.sum(axis=1)).ravel()
         self._avg = (sp.diags(1.0 / w) @ W).tocsr()
-        self._build_constraints()
+        if constraints:
+            self._build_constraints()
 
     def _build_constraints(self) -> None:
         m = self.mesh
