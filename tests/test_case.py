@@ -59,7 +59,7 @@ def test_default_case_loads_and_fills_defaults():
     c = load_case()
     assert isinstance(c, Case)
     assert (c.mesh.nx, c.mesh.ny, c.particles.spacing, c.time.dt) == (40, 20, 0.05, 0.005)
-    assert c.transfer.weighting == "unweighted"        # the default: Eq. 5 as printed
+    assert c.transfer.weighting == "mass"              # the built-in case uses the better fit
     assert c.run.threads is None and c.mesh.diagonal == "right"
     with pytest.raises(Exception):
         c.time.dt = 1.0                                # frozen

@@ -43,6 +43,9 @@ def main(argv=None) -> int:
     ap.add_argument("--weighting", choices=["unweighted", "mass", "both"], default="both")
     ap.add_argument("--out", default=str(ROOT / "validation" / "out" / "standing_wave"))
     ap.add_argument("--set", dest="overrides", action="append", default=[])
+    ap.add_argument("--reuse", action="store_true",
+                    help="use a completed run already in <out>/<weighting>/ if its case.toml "
+                         "is the one this script would run")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -51,7 +54,13 @@ def main(argv=None) -> int:
     for w in weightings:
         case = load_case(ROOT / "cases" / "standing_wave.toml",
                          [f"transfer.weighting={w}", *args.overrides])
-        summary = Simulation(case, out / w).run()
+        done = out / w / "summary.json"
+        if (args.reuse and done.exists() and (out / w / "case.toml").exists()
+                and load_case(out / w / "case.toml") == case
+                and json.loads(done.read_text()).get("status") == "completed"):
+            summary = json.loads(done.read_text())
+        else:
+            summary = Simulation(case, out / w).run()
         results[w] = {k: summary.get(k) for k in KEYS}
         _, g = read_csv_series(out / w / "gauges.csv")
         cols, e = read_csv_series(out / w / "energy.csv")

@@ -146,10 +146,11 @@ class Model:
         t0 = tm.add("to_particles", t0)
         # 8. the mesh follows the piston
         if self.stretch is not None:
-            self.stretch.move_to(float(self.wavemaker.position(self.time + dt)))
+            # a uniform stretch scales every area by the same factor: the mass matrix's
+            # factorisation and the area-weighted vertex averages stay valid
+            scale = self.stretch.move_to(float(self.wavemaker.position(self.time + dt)))
             self.pressure_solver.refresh_geometry()
-            self.projector.refresh_geometry()
-            self.averager.refresh_geometry(constraints=False)
+            self.projector.refresh_geometry(area_scale=scale)
             t0 = tm.add("move_mesh", t0)
         # 9. advection + relocation
         status = np.empty(parts.n, dtype=np.int64)

@@ -24,11 +24,18 @@ class GradientProjector:
         self.pattern = pattern or Pattern(mesh.triangles, mesh.n_nodes)
         self.refresh_geometry()
 
-    def refresh_geometry(self) -> None:
+    def refresh_geometry(self, area_scale: float | None = None) -> None:
+        """After the nodes move. ``area_scale``: every cell's area is ``area_scale`` times its
+        area at the last factorisation (a uniform stretch), so M scales by it too and the
+        factorisation is kept."""
+        if area_scale is not None and hasattr(self, "_lu"):
+            self._scale *= area_scale
+            return
         M = self.pattern.assemble(mass_elements(self.mesh.areas))
         self._lu = spla.splu(M.tocsc(), permc_spec="MMD_AT_PLUS_A")
+        self._scale = 1.0
 
     def project(self, vec_p0: np.ndarray) -> np.ndarray:
         m = self.mesh
         rhs = load_p0_test_p1(m.areas, vec_p0, m.triangles, m.n_nodes)
-        return self._lu.solve(rhs)
+        return self._lu.solve(rhs) / self._scale

@@ -26,8 +26,12 @@ class PistonStretch:
         out[:, 0] = self.x0 + X + xr * (span - X) / span
         return out
 
-    def move_to(self, X: float) -> None:
+    def move_to(self, X: float) -> float:
+        """Move the mesh; returns the factor by which every cell's area changed."""
+        span = self.L - self.x0
+        before = span - (float(self.mesh.nodes[:, 0].min()) - self.x0)
         self.mesh.moved(self.nodes_at(X))
+        return (span - X) / before
 
     def check_range(self, X_min: float, X_max: float) -> None:
         """Raise MeshError if the paddle positions X_min..X_max would fold or crush the mesh."""

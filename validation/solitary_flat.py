@@ -1,0 +1,116 @@
+"""Full-resolution solitary waves over a flat bed: Maljaars et al. (2017), Section 4.2.1,
+Table 2, Fig. 5.
+
+Runs ``cases/solitary_flat_h020.toml`` and ``cases/solitary_flat_h035.toml`` (500 x 20 cells,
+360 000 particles, dt = 0.001 s, 10 s) for each requested variant and writes into ``--out``
+(default ``validation/out/solitary_flat``):
+
+* ``<case>_<variant>/``: each run's outputs (gauges, profile at t = 8 s, summary.json, ...);
+* ``fig5_profiles.png``: η(x) at t = 8 s against the analytical solitary wave placed where the
+  first-order theory puts it (the paper's Fig. 5);
+* ``solitary_flat.json``: crest height and position at t = 8 s, celerity (measured between the
+  gauges and exact), volume drift, particle counts and wall time for every run.
+
+Variants: ``paper`` (Eq. 5 as printed, first-order Goring paddle), ``mass`` (density-weighted P0
+fit), ``mass_grimshaw`` (and a third-order paddle). Expected: about 5 min per run on two cores.
+
+    python validation/solitary_flat.py                               # all variants
+    python validation/solitary_flat.py --variants mass --heights 020
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from wavetank import Simulation, load_case
+from wavetank.output.timeseries import read_csv_series
+from wavetank.waves import first_order
+
+ROOT = Path(__file__).resolve().parents[1]
+VARIANTS = {
+    "paper": ["transfer.weighting=unweighted", "wavemaker.theory=first_order"],
+    "mass": ["transfer.weighting=mass", "wavemaker.theory=first_order"],
+    "mass_grimshaw": ["transfer.weighting=mass", "wavemaker.theory=grimshaw"],
+}
+KEYS = ["status", "target_height", "crest_height_t8", "crest_height_t8_over_target",
+        "crest_position_t8", "crest_position_theory_t8",
+        "crest_position_theory_exact_celerity_t8", "celerity_measured", "celerity_theory",
+        "celerity_sqrt_g_d_plus_h", "height_at_gauges", "crest_time_at_gauges", "volume_drift",
+        "particles_water", "particles_water_initial", "particles_created", "particles_removed",
+        "wall_seconds", "steps", "particles", "cells", "phase_seconds", "wavemaker"]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    ap.add_argument("--heights", nargs="+", default=["020", "035"], choices=["020", "035"])
+    ap.add_argument("--out", default=str(ROOT / "validation" / "out" / "solitary_flat"))
+    ap.add_argument("--set", dest="overrides", action="append", default=[])
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    report_path = out / "solitary_flat.json"
+    report = json.loads(report_path.read_text()) if report_path.exists() else {}
+    for h in args.heights:
+        for v in args.variants:
+            name = f"h{h}_{v}"
+            case = load_case(ROOT / "cases" / f"solitary_flat_h{h}.toml",
+                             VARIANTS[v] + args.overrides)
+            s = Simulation(case, out / name).run()
+            report[name] = {k: s.get(k) for k in KEYS}
+            report[name]["derived"] = _derived(s)
+            report_path.write_text(json.dumps(report, indent=2))
+            print(name, json.dumps(report[name]["derived"]), file=sys.stderr)
+    _figure(out, report)
+    return 0
+
+
+def _derived(s: dict) -> dict:
+    d = {}
+    if s.get("crest_position_t8") is not None and s.get("crest_position_theory_t8"):
+        # distance travelled since the crest passed the paddle's mean position (t0)
+        w = s["wavemaker"]
+        travelled = s["crest_position_theory_exact_celerity_t8"]
+        d["crest_position_error_over_distance"] = (
+            (s["crest_position_t8"] - travelled) / travelled)
+        d["t0"] = w.get("t0")
+    if s.get("celerity_measured"):
+        d["celerity_error"] = s["celerity_measured"] / s["celerity_theory"] - 1
+    return d
+
+
+def _figure(out: Path, report: dict) -> None:
+    fig = Figure(figsize=(10, 6))
+    for row, h in enumerate(["020", "035"]):
+        ax = fig.add_subplot(2, 1, row + 1)
+        shown = False
+        for name, r in report.items():
+            if not name.startswith(f"h{h}_"):
+                continue
+            f = out / name / "profile_t8.csv"
+            if not f.exists():
+                continue
+            _, data = read_csv_series(f)
+            ax.plot(data[:, 0], data[:, 1], label=f"wavetank ({name.split('_', 1)[1]})")
+            shown = True
+            H, t0 = r["target_height"], r["wavemaker"]["t0"]
+        if not shown:
+            continue
+        wave = first_order(H, 0.3)
+        x = np.linspace(0, 15, 3000)
+        ax.plot(x, wave.eta(x, 8.0 - t0), "k--", label="first-order solitary wave")
+        ax.set(xlim=(6, 15), xlabel="x (m)", ylabel="η (m)",
+               title=f"H/d = 0.{h[1:]}, t = 8 s (Fig. 5)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "fig5_profiles.png", dpi=120)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
