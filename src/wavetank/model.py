@@ -27,11 +27,12 @@ import numpy as np
 
 from .fem import GradientProjector, PressureSolver, cell_gradient
 from .mesh import TriangleMesh
+from .mesh.moving import PistonStretch
 from .particles import Particles
 from .particles.kernels.advect import advect_rk3
 from .particles.kernels.locate import brute_force_locate
 from .particles.reseed import reseed_air
-from .particles.state import AIR
+from .particles.state import AIR, WATER
 from .transfer import VertexAverager, make_transfer
 
 
@@ -88,13 +89,12 @@ class Model:
         self.piston_tag = mesh.tag(piston_tag)
         self.stretch = None
         if wavemaker is not None:
-            from .mesh.moving import PistonStretch
             self.stretch = PistonStretch(mesh)
             self._piston_edges = np.flatnonzero(mesh.boundary_edge_tags == self.piston_tag)
         self.reseed = reseed            # None or (n_min, n_max, rng)
         self.rho_air = float(rho_air)
-        self.created = {0: 0, 1: 0}
-        self.removed = {0: 0, 1: 0}
+        self.created = {WATER: 0, AIR: 0}     # particles added / removed, per phase
+        self.removed = {WATER: 0, AIR: 0}
         self.timer = PhaseTimer()
         self.last = StepState()
         self.time = 0.0

@@ -186,6 +186,8 @@ class Simulation:
                     if sched(step):
                         fn(model)
                 if bar is not None:
+                    bar.set_postfix_str(f"t = {model.time:.3f}/{case.time.end:g} s",
+                                        refresh=False)
                     bar.update(1)
             if not sched_diag(step):
                 diag.sample(self.dt)          # the time series always reach the last step
@@ -264,7 +266,12 @@ def standing_wave_metrics(case: Case, t, e, eta_mid, depth) -> dict:
     g = case.fluid.gravity
     k = case.initial.wavenumber(case.domain.length)
     T = analysis.standing_wave_period(k, depth, g)
-    out = {"period_theory": T, "period_measured": None, "energy_loss_after_4_periods": None,
+    # two layers (air of thickness h_a under a rigid lid): ω² = gk(ρw − ρa)/(ρw coth kd + ρa coth kh_a)
+    rw, ra = case.fluid.rho_water, case.fluid.rho_air
+    h_air = case.domain.height - depth
+    w2l = math.sqrt(g * k * (rw - ra) / (rw / math.tanh(k * depth) + ra / math.tanh(k * h_air)))
+    out = {"period_theory": T, "period_theory_two_layer": 2 * math.pi / w2l,
+           "period_measured": None, "energy_loss_after_4_periods": None,
            "amplitude_ratio_after_4_periods": None, "fundamental_amplitude": None,
            "fundamental_decay_rate": None}
     if len(t) < 10 or t[-1] - t[0] < T:
@@ -357,7 +364,6 @@ def _progress_bar(case: Case, enabled: bool):
 
     n_steps = int(round((case.time.end - case.time.start) / case.time.dt))
     tty = sys.stderr.isatty()
-    return tqdm(total=n_steps, unit_scale=case.time.dt, desc=case.run.name, dynamic_ncols=True,
+    return tqdm(total=n_steps, desc=case.run.name, dynamic_ncols=True,
                 mininterval=0.5 if tty else 30.0, file=sys.stderr,
-                bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n_fmt}/{total_fmt} s "
-                           "[{elapsed}<{remaining}]")
+                bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix} [{elapsed}<{remaining}]")
