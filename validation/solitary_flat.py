@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 
 from wavetank import Simulation, load_case
 from wavetank.output.timeseries import read_csv_series
-from wavetank.waves import first_order
+from wavetank.waves import first_order, grimshaw_third_order
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = {
@@ -85,29 +85,30 @@ def _derived(s: dict) -> dict:
 
 
 def _figure(out: Path, report: dict) -> None:
+    """η(x) at t = 8 s per run, each with its own theory (the wave its paddle was driven by,
+    centred where that wave's crest passed the paddle's mean position at t0)."""
     fig = Figure(figsize=(10, 6))
     for row, h in enumerate(["020", "035"]):
         ax = fig.add_subplot(2, 1, row + 1)
-        shown = False
+        x = np.linspace(0, 15, 3000)
+        i = 0
         for name, r in report.items():
-            if not name.startswith(f"h{h}_"):
-                continue
             f = out / name / "profile_t8.csv"
-            if not f.exists():
+            if not name.startswith(f"h{h}_") or not f.exists():
                 continue
             _, data = read_csv_series(f)
-            ax.plot(data[:, 0], data[:, 1], label=f"wavetank ({name.split('_', 1)[1]})")
-            shown = True
-            H, t0 = r["target_height"], r["wavemaker"]["t0"]
-        if not shown:
-            continue
-        wave = first_order(H, 0.3)
-        x = np.linspace(0, 15, 3000)
-        ax.plot(x, wave.eta(x, 8.0 - t0), "k--", label="first-order solitary wave")
+            variant = name.split("_", 1)[1]
+            ax.plot(data[:, 0], data[:, 1], f"C{i}", label=f"wavetank ({variant})")
+            w = r["wavemaker"]
+            wave = (grimshaw_third_order if w["theory"] == "grimshaw" else first_order)(
+                r["target_height"], 0.3)
+            ax.plot(x, wave.eta(x, 8.0 - w["t0"]), f"C{i}--", lw=1,
+                    label=f"{w['theory']} solitary wave (paddle of {variant})")
+            i += 1
         ax.set(xlim=(6, 15), xlabel="x (m)", ylabel="η (m)",
                title=f"H/d = 0.{h[1:]}, t = 8 s (Fig. 5)")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "fig5_profiles.png", dpi=120)
 
