@@ -72,7 +72,7 @@ def test_show_prints_the_resolved_case(tmp_path):
     want = load_case(None, ["time.end=2", "transfer.weighting=mass"])
     assert r.stdout == case_to_toml(want)
     assert shown["time"]["end"] == 2.0 and shown["transfer"]["weighting"] == "mass"
-    assert shown["solver"]["pressure_solver"] == "direct"      # defaults filled in
+    assert shown["solver"]["project_gradient"] is True         # defaults filled in
     assert list(tmp_path.iterdir()) == []                        # show writes nothing
 
 

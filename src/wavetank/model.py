@@ -57,7 +57,6 @@ class StepState:
     cell_u: np.ndarray | None = None
     cell_rho: np.ndarray | None = None
     n_empty: int = 0
-    n_clamped: int = 0
 
 
 class Model:
@@ -165,8 +164,7 @@ class Model:
             self.created[AIR] += added
             self.removed[AIR] += dropped
             tm.add("reseed", t0)
-        self.last = StepState(pressure=p, cell_u=u_new, cell_rho=f.rho, n_empty=f.n_empty,
-                              n_clamped=int(np.count_nonzero(status == 2)))
+        self.last = StepState(pressure=p, cell_u=u_new, cell_rho=f.rho, n_empty=f.n_empty)
         self.n_steps += 1
         self.time += dt
 

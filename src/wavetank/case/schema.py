@@ -62,7 +62,6 @@ class Initial(_Table):
 
 class Particles(_Table):
     spacing: float = Field(gt=0, description="lattice spacing Δx_p of the seeded particles (m)")
-    empty_cell: Literal["neighbours"] = "neighbours"
 
 
 class Transfer(_Table):
@@ -77,7 +76,6 @@ class Transfer(_Table):
 
 class Solver(_Table):
     project_gradient: bool = Field(True, description="Eq. 12: L2-project (1/ρ)∇p onto P1")
-    pressure_solver: Literal["direct"] = "direct"
 
 
 class Boundaries(_Table):

@@ -1,0 +1,70 @@
+"""Transfers: invariants of the particle → mesh → particle round trip."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wavetank.mesh import rectangle_mesh
+from wavetank.particles import AIR, WATER, Particles
+from wavetank.particles.seeding import initial_cells
+from wavetank.transfer import PicFlip, VertexAverager, make_transfer
+
+
+def cloud(mesh, n=4000, seed=0):
+    rng = np.random.default_rng(seed)
+    lo, hi = mesh.nodes.min(axis=0), mesh.nodes.max(axis=0)
+    pos = rng.uniform(lo, hi, size=(n, 2))
+    phase = np.where(pos[:, 1] < 0.5 * (lo[1] + hi[1]), WATER, AIR).astype(np.int8)
+    return Particles(pos=pos, vel=rng.normal(size=(n, 2)),
+                     rho=np.where(phase == WATER, 1000.0, 1.0), phase=phase,
+                     cell=initial_cells(mesh, pos), area=1.0)
+
+
+@pytest.mark.parametrize("weighting", ["unweighted", "mass"])
+def test_constant_velocity_survives_the_round_trip(weighting):
+    mesh = rectangle_mesh(2.0, 1.0, 8, 4, "alternate")
+    p = cloud(mesh)
+    p.vel[:] = (0.3, -0.7)
+    t = PicFlip(0.3, 1.0, weighting)
+    f = t.to_mesh(p, mesh)
+    assert np.allclose(f.u, (0.3, -0.7), atol=1e-14)
+    av = VertexAverager(mesh, np.ones(4, bool))          # all boundaries open: no wall condition
+    vu = av(f.u, np.zeros((4, 2)))
+    t.to_particles(p, mesh, f.u, vu, f.u, vu)
+    assert np.allclose(p.vel, (0.3, -0.7), atol=1e-14)
+
+
+def test_mass_weighted_projection_conserves_momentum_and_mass():
+    mesh = rectangle_mesh(2.0, 1.0, 8, 4)
+    p = cloud(mesh, seed=2)
+    f = make_transfer("pic_flip", pic_fraction=0.02, rho_fallback=1.0,
+                      weighting="mass").to_mesh(p, mesh)
+    cell_mass = f.rho * f.count                           # Σ ρ_p per cell (area 1 each)
+    assert cell_mass.sum() == pytest.approx(p.rho.sum(), rel=1e-13)
+    mom = (cell_mass[:, None] * f.u).sum(axis=0)
+    assert np.allclose(mom, (p.rho[:, None] * p.vel).sum(axis=0), rtol=1e-12)
+
+
+def test_unweighted_projection_is_the_plain_mean():
+    mesh = rectangle_mesh(2.0, 1.0, 8, 4)
+    p = cloud(mesh, seed=3)
+    f = PicFlip(0.02, 1.0, "unweighted").to_mesh(p, mesh)
+    for c in (0, 17, 63):
+        assert np.allclose(f.u[c], p.vel[p.cell == c].mean(axis=0), rtol=1e-12)
+
+
+def test_empty_cells_take_their_neighbours_mean():
+    mesh = rectangle_mesh(2.0, 1.0, 8, 4)
+    p = cloud(mesh, seed=4)
+    hole = 20
+    p.keep(p.cell != hole)
+    f = PicFlip(0.02, 1.0, "unweighted").to_mesh(p, mesh)
+    assert f.n_empty == 1 and f.count[hole] == 0
+    nb = [c for c in mesh.neighbours[hole] if c >= 0]
+    assert np.allclose(f.u[hole], f.u[nb].mean(axis=0))
+    assert f.rho[hole] == pytest.approx(f.rho[nb].mean())
+
+
+def test_unknown_transfer_is_named():
+    with pytest.raises(ValueError, match="unknown transfer 'apic'"):
+        make_transfer("apic", pic_fraction=0.0, rho_fallback=1.0)
