@@ -186,8 +186,9 @@ class Simulation:
                     if sched(step):
                         fn(model)
                 if bar is not None:
-                    bar.set_postfix_str(f"t = {model.time:.3f}/{case.time.end:g} s",
-                                        refresh=False)
+                    bar.set_description_str(
+                        f"{case.run.name}  t = {model.time:.3f}/{case.time.end:g} s",
+                        refresh=False)
                     bar.update(1)
             if not sched_diag(step):
                 diag.sample(self.dt)          # the time series always reach the last step
@@ -366,4 +367,4 @@ def _progress_bar(case: Case, enabled: bool):
     tty = sys.stderr.isatty()
     return tqdm(total=n_steps, desc=case.run.name, dynamic_ncols=True,
                 mininterval=0.5 if tty else 30.0, file=sys.stderr,
-                bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix} [{elapsed}<{remaining}]")
+                bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
