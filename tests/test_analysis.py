@@ -119,3 +119,12 @@ def test_linear_standing_wave_period_and_shape():
     assert standing_wave_period(k, 1e3) == pytest.approx(2 * np.pi / np.sqrt(9.81 * k), rel=1e-12)
     with pytest.raises(ValueError, match="positive"):
         standing_wave_period(k, 0.0)
+
+
+def test_highest_peak_refines_a_sampled_parabola_exactly():
+    from wavetank.diagnostics.analysis import highest_peak
+
+    x = np.linspace(0.0, 1.0, 21)
+    xc, yc, interior = highest_peak(x, 2.0 - 3.0 * (x - 0.437) ** 2)
+    assert interior and xc == pytest.approx(0.437, abs=1e-12) and yc == pytest.approx(2.0)
+    assert highest_peak(x, x)[2] is False              # maximum at the last sample

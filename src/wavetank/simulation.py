@@ -312,16 +312,7 @@ def solitary_metrics(case: Case, model: Model, diag: Diagnostics, t_profile: flo
     t0 = getattr(model.wavemaker, "t0", None)
     prof = diag.profiles.get(round(t_profile, 9))
     if prof is not None:
-        x, eta = prof
-        i = int(np.argmax(eta))
-        xc, ec = x[i], eta[i]
-        if 0 < i < len(x) - 1:                       # parabola through the top three samples
-            y0, y1, y2 = eta[i - 1], eta[i], eta[i + 1]
-            den = y0 - 2 * y1 + y2
-            if den < 0:
-                off = 0.5 * (y0 - y2) / den
-                xc = x[i] + off * (x[1] - x[0])
-                ec = y1 - 0.25 * (y0 - y2) * off
+        xc, ec, _ = analysis.highest_peak(*prof)
         out["crest_height_t8"] = float(ec)
         out["crest_height_t8_over_target"] = float(ec / H)
         out["crest_position_t8"] = float(xc)
@@ -334,13 +325,9 @@ def solitary_metrics(case: Case, model: Model, diag: Diagnostics, t_profile: flo
     for j, xg in enumerate(diag.gauge_x):
         if xg <= 0.0 or xg >= case.domain.length:
             continue
-        k = int(np.argmax(eta[:, j]))
-        if 0 < k < len(t) - 1 and eta[k, j] > 0.5 * H:
-            y0, y1, y2 = eta[k - 1, j], eta[k, j], eta[k + 1, j]
-            den = y0 - 2 * y1 + y2
-            off = 0.5 * (y0 - y2) / den if den < 0 else 0.0
-            peaks.append((float(xg), float(t[k] + off * (t[1] - t[0])),
-                          float(y1 - 0.25 * (y0 - y2) * off)))
+        tc, hc, interior = analysis.highest_peak(t, eta[:, j])
+        if interior and hc > 0.5 * H:
+            peaks.append((float(xg), tc, hc))
     peaks.sort()
     out["height_at_gauges"] = {f"x{xg:g}": h / H for xg, _, h in peaks}
     out["crest_time_at_gauges"] = {f"x{xg:g}": tc for xg, tc, _ in peaks}

@@ -118,6 +118,20 @@ def crests(t, eta) -> tuple[np.ndarray, np.ndarray]:
     return xv, yv
 
 
+def highest_peak(x, y) -> tuple[float, float, bool]:
+    """The global maximum of y(x) on a uniform grid, refined by the parabola through it and its
+    two neighbours. Returns (x, y, interior); at the first or last sample, or on a flat top,
+    the sample itself with ``interior`` telling whether it had two neighbours."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    i = int(np.argmax(y))
+    if not 0 < i < len(x) - 1:
+        return float(x[i]), float(y[i]), False
+    y0, y1, y2 = y[i - 1], y[i], y[i + 1]
+    den = y0 - 2.0 * y1 + y2
+    off = 0.5 * (y0 - y2) / den if den < 0 else 0.0
+    return float(x[i] + off * (x[1] - x[0])), float(y1 - 0.25 * (y0 - y2) * off), True
+
+
 def value_at(t, y, t0: float) -> float:
     """Linearly interpolate y(t) at ``t0``; raise ValueError if ``t0`` is outside [t[0], t[-1]]."""
     t, y = _as_series(t, y, "value_at")
