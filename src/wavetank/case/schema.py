@@ -140,9 +140,56 @@ class Reseed(_Table):
 
 
 class Time(_Table):
-    dt: float = Field(gt=0, le=10.0)
+    """Time stepping. ``step = "adaptive"`` (the default) picks each Δt by the rule in
+    ``wavetank.timestep`` (particle Courant number ``cfl`` and the free-surface gravity-wave bound
+    ``gravity_cfl``, growth at most ``max_growth`` per step, landing exactly on output times);
+    ``dt`` is then the first step. ``step = "fixed"`` keeps Δt = ``dt`` throughout (the paper's
+    cases)."""
+
+    step: Literal["adaptive", "fixed"] = "adaptive"
+    dt: float | None = Field(None, gt=0, le=10.0, description="fixed Δt, or the first adaptive Δt (s)")
     end: float = Field(gt=0)
     start: float = Field(0.0, ge=0)
+    cfl: float = Field(0.5, gt=0, le=2.0, description="target particle Courant number |u|Δt/h")
+    gravity_cfl: float = Field(0.5, gt=0, le=2.0,
+                               description="Δt ≤ gravity_cfl · √(h_min / g), the shortest "
+                               "resolved surface wave's bound")
+    dt_max: float | None = Field(None, gt=0, description="largest adaptive Δt (s); default: none")
+    dt_min: float = Field(1e-6, gt=0, description="an adaptive Δt below this stops the run")
+    max_growth: float = Field(1.2, gt=1.0, le=10.0,
+                              description="an adaptive Δt grows at most by this factor per step")
+
+    @model_validator(mode="after")
+    def _needs_dt(self) -> "Time":
+        if self.step == "fixed" and self.dt is None:
+            raise ValueError("time.step = 'fixed' needs time.dt (s)")
+        if self.dt_max is not None and self.dt_max < self.dt_min:
+            raise ValueError(f"time.dt_max = {self.dt_max} is below time.dt_min = {self.dt_min}")
+        return self
+
+
+class Guard(_Table):
+    """The blow-up guard: checks every ``check_every`` steps; any failed check stops the run with
+    the step, time, cause and place, keeping the last checkpoint."""
+
+    check_every: int = Field(10, ge=1, description="steps between checks")
+    max_courant: float = Field(4.0, gt=0, description="particle Courant number |u|Δt/h that stops "
+                               "the run")
+    max_speed: float | None = Field(None, gt=0, description="particle speed (m/s) that stops the "
+                                    "run; default 10 √(g · domain.height)")
+    max_energy_growth: float = Field(2.0, gt=1.0, description="closed tank (no wavemaker): stop "
+                                     "when the water's energy exceeds this × its initial energy")
+
+
+class Checkpoint(_Table):
+    """Full-state checkpoints in ``<out>/checkpoints/``; ``wavetank run --restart <out>``
+    continues from the newest one."""
+
+    interval: float | None = Field(None, ge=0, description="simulated seconds between "
+                                   "checkpoints; default: a tenth of the run; 0: off")
+    wall_interval: float = Field(900.0, ge=0, description="wall-clock seconds between checkpoints "
+                                 "(whichever comes first); 0: off")
+    keep: int = Field(2, ge=1, description="checkpoints kept (older ones are deleted)")
 
 
 class Gauges(_Table):
@@ -185,6 +232,8 @@ class Case(_Table):
     time: Time
     gauges: Gauges = Gauges()
     output: Output = Output()
+    guard: Guard = Guard()
+    checkpoint: Checkpoint = Checkpoint()
     run: Run = Run()
 
     @model_validator(mode="after")
@@ -227,7 +276,7 @@ class Case(_Table):
         if self.time.start >= self.time.end:
             raise ValueError(f"time.end = {self.time.end} is not after time.start = "
                              f"{self.time.start}")
-        if self.time.dt > self.time.end - self.time.start:
+        if self.time.dt is not None and self.time.dt > self.time.end - self.time.start:
             raise ValueError(f"time.dt = {self.time.dt} is longer than the run "
                              f"({self.time.end - self.time.start} s)")
         return self
