@@ -13,7 +13,38 @@ from .transfer import make_transfer
 
 def build_mesh(case: Case):
     m = case.mesh
-    return rectangle_mesh(case.domain.length, case.domain.height, m.nx, m.ny, m.diagonal)
+    if m.kind == "structured":
+        return rectangle_mesh(case.domain.length, case.domain.height, m.nx, m.ny, m.diagonal)
+    from .mesh import MeshError, read_mesh
+
+    try:
+        mesh = read_mesh(m.file)
+    except MeshError as err:
+        text = str(err).replace(f"mesh file '{m.file}'", f"mesh.file = '{m.file}'", 1)
+        raise MeshError(text) from None
+    # the file must fill the flume the particles are seeded in, Ω = [0, L] × [0, H]
+    L, H = case.domain.length, case.domain.height
+    lo, hi = mesh.nodes.min(axis=0), mesh.nodes.max(axis=0)
+    tol = 1e-9 * max(L, H)
+    if np.any(np.abs(lo) > tol) or abs(hi[0] - L) > tol or abs(hi[1] - H) > tol:
+        raise MeshError(f"mesh.file = '{m.file}' spans [{lo[0]:g}, {hi[0]:g}] × "
+                        f"[{lo[1]:g}, {hi[1]:g}] m but the domain is [0, {L:g}] × [0, {H:g}] m; "
+                        f"set domain.length = {hi[0] - lo[0]:g} and domain.height = "
+                        f"{hi[1] - lo[1]:g} with the mesh's corner at (0, 0)")
+    area = float(mesh.areas.sum())
+    if abs(area - L * H) > 1e-9 * L * H:
+        raise MeshError(f"mesh.file = '{m.file}' covers {area:.6g} m² of the {L * H:.6g} m² "
+                        "flume [0, domain.length] × [0, domain.height]; particles are seeded "
+                        "over the whole rectangle, so the mesh must fill it")
+    # every cell must start with particles: the spacing may not exceed the shortest edge
+    # (for the structured mesh this is the same rule as spacing ≤ min(dx, dy))
+    e = mesh.nodes[mesh.triangles] - mesh.nodes[np.roll(mesh.triangles, -1, axis=1)]
+    h_min = float(np.sqrt((e ** 2).sum(axis=2)).min())
+    if case.particles.spacing > h_min:
+        raise MeshError(f"particles.spacing = {case.particles.spacing} is coarser than the "
+                        f"smallest cell of mesh.file = '{m.file}' (shortest edge {h_min:.4g} m); "
+                        f"use spacing ≤ {h_min:.4g} so every cell starts with particles")
+    return mesh
 
 
 def build_motion(case: Case):
