@@ -24,12 +24,37 @@ class Domain(_Table):
 
 
 class Mesh(_Table):
-    """Background mesh. ``structured``: nx × ny rectangles, each split in two triangles."""
+    """Background mesh. ``structured``: nx × ny rectangles, each split in two triangles.
+    ``file``: triangles read from ``file`` (gmsh .msh or any format meshio reads; a relative
+    path is read from the case file's folder, else the working directory); boundary edges are
+    tagged by physical line groups bed/left/right/top, else by geometry (``wavetank.mesh.read``).
+    """
 
-    kind: Literal["structured"] = "structured"
-    nx: int = Field(gt=0, le=100_000)
-    ny: int = Field(gt=0, le=100_000)
+    kind: Literal["structured", "file"] = "structured"
+    nx: int | None = Field(None, gt=0, le=100_000, description="cells along x (structured)")
+    ny: int | None = Field(None, gt=0, le=100_000, description="cells along y (structured)")
     diagonal: Literal["right", "left", "alternate"] = "right"
+    file: str | None = Field(None, min_length=1, description="mesh file for kind = 'file'")
+
+    @model_validator(mode="after")
+    def _needs(self) -> "Mesh":
+        if self.kind == "structured":
+            missing = [k for k in ("nx", "ny") if getattr(self, k) is None]
+            if missing:
+                raise ValueError(f"missing required key 'mesh.{missing[0]}': mesh.kind = "
+                                 "'structured' needs mesh.nx and mesh.ny (cells along x and y)")
+            if self.file is not None:
+                raise ValueError(f"mesh.file = {self.file!r} is only read with mesh.kind = "
+                                 "'file'; set mesh.kind = \"file\" or remove mesh.file")
+        else:
+            if self.file is None:
+                raise ValueError("missing required key 'mesh.file': mesh.kind = 'file' needs "
+                                 "mesh.file = \"path/to/mesh.msh\"")
+            for k in ("nx", "ny"):
+                if getattr(self, k) is not None:
+                    raise ValueError(f"mesh.{k} = {getattr(self, k)!r} does not apply to "
+                                     "mesh.kind = 'file' (the file sets the cells); remove it")
+        return self
 
 
 class Fluid(_Table):
@@ -110,7 +135,9 @@ class Wavemaker(_Table):
         need = {"solitary": ["height"], "sinusoid": ["amplitude", "period"], "csv": ["file"]}
         for key in need[self.motion]:
             if getattr(self, key) is None:
-                raise ValueError(f"wavemaker.motion = '{self.motion}' needs wavemaker.{key}")
+                what = type(self).model_fields[key].description
+                raise ValueError(f"wavemaker.motion = '{self.motion}' needs wavemaker.{key}: "
+                                 f"add it to [wavemaker] ({what})")
         return self
 
     def spec(self) -> dict:
@@ -135,7 +162,8 @@ class Reseed(_Table):
     def _order(self) -> "Reseed":
         if self.max_per_cell <= self.min_per_cell:
             raise ValueError(f"reseed.max_per_cell = {self.max_per_cell} must exceed "
-                             f"reseed.min_per_cell = {self.min_per_cell}")
+                             f"reseed.min_per_cell = {self.min_per_cell}; raise max_per_cell "
+                             "or lower min_per_cell")
         return self
 
 
@@ -247,41 +275,57 @@ class Case(_Table):
         bottom_of_surface = ini.depth - (ini.amplitude if ini.surface == "cosine" else 0.0)
         if top_of_surface >= H:
             raise ValueError(f"initial.amplitude = {ini.amplitude}: the surface crest at "
-                             f"{top_of_surface} m is above the domain top ({H} m); "
+                             f"{top_of_surface:g} m is above the domain top ({H} m); "
                              "use a smaller amplitude or a taller domain")
         if bottom_of_surface <= 0.0:
             raise ValueError(f"initial.amplitude = {ini.amplitude}: the trough at "
-                             f"{bottom_of_surface} m reaches the bed; use amplitude < depth")
-        dx, dy = L / self.mesh.nx, H / self.mesh.ny
-        if self.particles.spacing > min(dx, dy):
-            raise ValueError(f"particles.spacing = {self.particles.spacing} is coarser than the "
-                             f"cells ({dx:g} × {dy:g} m); use spacing ≤ {min(dx, dy):g} so "
-                             "every cell starts with particles")
+                             f"{bottom_of_surface:g} m reaches the bed; use amplitude < depth")
+        if self.mesh.kind == "structured":     # a mesh file is checked once read (build_mesh)
+            dx, dy = L / self.mesh.nx, H / self.mesh.ny
+            if self.particles.spacing > min(dx, dy):
+                raise ValueError(f"particles.spacing = {self.particles.spacing} is coarser than "
+                                 f"the cells ({dx:g} × {dy:g} m); use spacing ≤ {min(dx, dy):g} "
+                                 "so every cell starts with particles")
         for i, xg in enumerate(self.gauges.x):
             if not (0.0 <= xg <= L):
-                raise ValueError(f"gauges.x[{i}] = {xg} lies outside the flume [0, {L}]")
+                raise ValueError(f"gauges.x[{i}] = {xg} lies outside the flume [0, {L}]; "
+                                 "move the gauge inside or lengthen domain.length")
         if self.boundaries.pressure_reference is not None:
             px, py = self.boundaries.pressure_reference
             if not (0.0 <= px <= L and 0.0 <= py <= H):
                 raise ValueError(f"boundaries.pressure_reference = {[px, py]} lies outside the "
-                                 f"domain [0, {L}] × [0, {H}]")
+                                 f"domain [0, {L}] × [0, {H}]; pick a point inside")
+        wm = self.wavemaker
+        if wm is not None and wm.motion == "solitary" and wm.height is not None:
+            from ..waves.solitary import MAX_RELATIVE_HEIGHT
+
+            if wm.height > MAX_RELATIVE_HEIGHT * ini.depth:
+                raise ValueError(f"wavemaker.height = {wm.height} is {wm.height / ini.depth:.3g} "
+                                 f"× initial.depth = {ini.depth}: a solitary wave higher than "
+                                 f"{MAX_RELATIVE_HEIGHT} d breaks and the paddle theories do not "
+                                 f"apply; use wavemaker.height ≤ "
+                                 f"{MAX_RELATIVE_HEIGHT * ini.depth:.4g}")
         if self.wavemaker is not None and self.boundaries.top != "open":
             raise ValueError("a wavemaker pushes water into the flume: it needs "
                              "boundaries.top = 'open' (p = 0, air leaves through the top); "
                              f"got boundaries.top = '{self.boundaries.top}'")
+        if self.time.start >= self.time.end:
+            raise ValueError(f"time.end = {self.time.end} is not after time.start = "
+                             f"{self.time.start}; set time.end > time.start")
         for i, tp in enumerate(self.output.profile_times):
             if not (self.time.start <= tp <= self.time.end):
                 raise ValueError(f"output.profile_times[{i}] = {tp} is outside the run "
-                                 f"[{self.time.start}, {self.time.end}] s")
-        if self.time.start >= self.time.end:
-            raise ValueError(f"time.end = {self.time.end} is not after time.start = "
-                             f"{self.time.start}")
+                                 f"[{self.time.start}, {self.time.end}] s; pick times between "
+                                 "time.start and time.end")
         if self.time.dt is not None and self.time.dt > self.time.end - self.time.start:
             raise ValueError(f"time.dt = {self.time.dt} is longer than the run "
-                             f"({self.time.end - self.time.start} s)")
+                             f"({self.time.end - self.time.start} s); use a smaller time.dt or "
+                             "a later time.end")
         return self
 
     # ---- derived numbers -------------------------------------------------------------------
     @property
     def cell_size(self) -> tuple[float, float]:
+        if self.mesh.kind != "structured":
+            raise ValueError("cell_size is defined for mesh.kind = 'structured' only")
         return self.domain.length / self.mesh.nx, self.domain.height / self.mesh.ny

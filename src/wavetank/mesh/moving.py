@@ -39,7 +39,7 @@ class PistonStretch:
         if X_max >= 0.95 * span:
             raise MeshError(f"the piston reaches X = {X_max:.4g} m, within 5% of the far wall "
                             f"(flume length {span:g} m): cells would be crushed; use a longer "
-                            "flume or a shorter stroke")
+                            "flume (domain.length) or a shorter stroke ([wavemaker] motion)")
         for X in (X_min, X_max):
             nodes = self.nodes_at(X)
             p = nodes[self.mesh.triangles]
@@ -48,4 +48,4 @@ class PistonStretch:
             if np.any(a <= 0):
                 c = int(np.flatnonzero(a <= 0)[0])
                 raise MeshError(f"the piston at X = {X:.4g} m would turn cell {c} inside out; "
-                                "use a shorter stroke")
+                                "use a shorter stroke ([wavemaker] motion)")

@@ -375,7 +375,11 @@ class TimeSeries:
             text = path.read_text()
         except OSError as e:
             raise ValueError(f"cannot read the paddle record {str(path)!r}: "
-                             f"{e.strerror or e}") from None
+                             f"{e.strerror or e}; check the path (wavemaker.file) and that "
+                             "the file is readable") from None
+        except UnicodeDecodeError:
+            raise ValueError(f"the paddle record {str(path)!r} is not a text file; give a CSV "
+                             "of t, X rows (wavemaker.file)") from None
         ts, xs = [], []
         prev_line = None
         header_seen = False
