@@ -1,4 +1,4 @@
-"""``wavetank run [CASE] [--out DIR] [--set key=value ...]``.
+"""``wavetank run [CASE] [--out DIR] [--set key=value ...] [--restart DIR]``.
 
 Bad input exits with status 2 and one message (no traceback); a run that blows up exits with
 status 1 after writing ``summary.json`` with ``"status": "failed"``.
@@ -20,6 +20,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a case entry by its dotted path, e.g. --set time.end=2")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.add_argument("--restart", metavar="DIR", help="continue the run from the newest checkpoint "
+                   "in DIR (a run's output folder) or from one checkpoint file; with no CASE, "
+                   "the case saved in DIR is used; outputs go on in DIR unless --out is given")
     s = sub.add_parser("show", help="print the resolved case (defaults filled in) and exit")
     s.add_argument("case", nargs="?")
     s.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
@@ -31,8 +34,14 @@ def main(argv: list[str] | None = None) -> int:
     from .case import CaseError, case_to_toml, load_case
     from .mesh import MeshError
 
+    case_path = args.case
+    if args.command == "run" and args.restart and case_path is None:
+        saved = Path(args.restart) / "case.toml"
+        if not saved.is_file() and Path(args.restart).is_file():
+            saved = Path(args.restart).parent.parent / "case.toml"
+        case_path = str(saved)
     try:
-        case = load_case(args.case, args.overrides)
+        case = load_case(case_path, args.overrides)
     except CaseError as err:
         print(f"wavetank: {err}", file=sys.stderr)
         return 2
@@ -48,17 +57,32 @@ def _run(case, args) -> int:
     from .model import BlowUpError
     from .simulation import Simulation
 
-    out = Path(args.out) if args.out else Path("runs") / case.run.name
+    from .output.checkpoint import CheckpointError
+
+    if args.out:
+        out = Path(args.out)
+    elif args.restart:
+        r = Path(args.restart)
+        out = r.parent.parent if r.is_file() else (r.parent if r.name == "checkpoints" else r)
+    else:
+        out = Path("runs") / case.run.name
     try:
         model = build_model(case)
+        sim = Simulation(case, out, model=model,
+                         progress=not args.no_progress and case.output.progress,
+                         restart=args.restart)
+    except CheckpointError as err:
+        print(f"wavetank: cannot restart: {err}", file=sys.stderr)
+        return 2
     except (MeshError, ValueError) as err:
         print(f"wavetank: cannot set up the case: {err}", file=sys.stderr)
         return 2
-    sim = Simulation(case, out, model=model, progress=not args.no_progress and case.output.progress)
     p = model.particles
     print(f"wavetank: {case.run.name}: {model.mesh.n_cells} cells, {p.n} particles "
-          f"({p.count(0)} water, {p.count(1)} air), {sim.n_total} steps of {sim.dt:g} s "
-          f"→ {out}", file=sys.stderr)
+          f"({p.count(0)} water, {p.count(1)} air), {sim.steps_planned} to t = "
+          f"{case.time.end:g} s → {out}", file=sys.stderr)
+    if sim.restart_from is not None:
+        print(f"  restarting from {sim.restart_from}", file=sys.stderr)
     if model.wavemaker is not None:
         rep = model.wavemaker.report()
         print("  wavemaker: " + ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
@@ -80,7 +104,10 @@ def _run(case, args) -> int:
             v = summary[k]
             print(f"  {k:34s} {v:.6g}" if isinstance(v, float) else f"  {k:34s} {v}",
                   file=sys.stderr)
-    return 0 if summary["status"] == "completed" else 130
+    if summary["status"] != "completed":
+        print(f"wavetank: {summary['reason']}", file=sys.stderr)
+        return 130
+    return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

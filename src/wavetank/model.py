@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .fem import GradientProjector, PressureSolver, cell_gradient
-from .mesh import TriangleMesh
+from .mesh import MeshError, TriangleMesh
 from .mesh.moving import PistonStretch
 from .particles import Particles
 from .particles.kernels.advect import advect_rk3
@@ -147,7 +147,13 @@ class Model:
         if self.stretch is not None:
             # a uniform stretch scales every area by the same factor: the mass matrix's
             # factorisation and the area-weighted vertex averages stay valid
-            scale = self.stretch.move_to(float(self.wavemaker.position(self.time + dt)))
+            X = float(self.wavemaker.position(self.time + dt))
+            try:
+                scale = self.stretch.move_to(X)
+            except MeshError as err:
+                raise BlowUpError(f"the mesh folded at step {self.n_steps + 1}, "
+                                  f"t = {self.time + dt:.6g} s, paddle at X = {X:.6g} m: {err}"
+                                  ) from None
             self.pressure_solver.refresh_geometry()
             self.projector.refresh_geometry(area_scale=scale)
             t0 = tm.add("move_mesh", t0)
@@ -185,6 +191,56 @@ class Model:
             for k, v in zip(ph.tolist(), cnt.tolist()):
                 self.removed[k] += v
             parts.keep(~gone)
+
+    # ---- checkpoint state -----------------------------------------------------------------
+    _PARTICLE_ARRAYS = ("pos", "vel", "rho", "phase", "cell")
+
+    def state(self) -> tuple[dict[str, np.ndarray], dict]:
+        """Everything the next step reads, as arrays plus JSON-able metadata."""
+        p = self.particles
+        arrays = {f"particles_{k}": getattr(p, k) for k in self._PARTICLE_ARRAYS}
+        arrays["mesh_nodes"] = self.mesh.nodes
+        for k in ("pressure", "cell_u", "cell_rho"):
+            v = getattr(self.last, k)
+            if v is not None:
+                arrays[f"last_{k}"] = v
+        meta = {"time": self.time, "n_steps": self.n_steps,
+                "particle_area": p.area, "n_empty": self.last.n_empty,
+                "created": {str(k): v for k, v in self.created.items()},
+                "removed": {str(k): v for k, v in self.removed.items()},
+                "timer": dict(self.timer.seconds),
+                "projector_scale": self.projector._scale,
+                "rng": self.reseed[2].bit_generator.state if self.reseed is not None else None}
+        return arrays, meta
+
+    def restore(self, arrays: dict[str, np.ndarray], meta: dict) -> None:
+        """Put the model in the state ``state()`` returned (on a model built from the same case).
+
+        The pressure matrix is rebuilt from the node positions; the gradient projector keeps its
+        factorisation of the reference mesh and takes the saved area scale, exactly as the
+        uninterrupted run does, so a restart continues bit for bit."""
+        from .particles import Particles
+
+        if arrays["mesh_nodes"].shape != self.mesh.nodes.shape:
+            raise ValueError(f"the checkpoint's mesh has {arrays['mesh_nodes'].shape[0]} nodes, "
+                             f"the case's {self.mesh.n_nodes}: it belongs to another case")
+        self.particles = Particles(
+            *(np.ascontiguousarray(arrays[f"particles_{k}"]) for k in self._PARTICLE_ARRAYS),
+            area=float(meta["particle_area"]))
+        if not np.array_equal(arrays["mesh_nodes"], self.mesh.nodes):
+            self.mesh.moved(arrays["mesh_nodes"])
+            self.pressure_solver.refresh_geometry()
+        self.projector._scale = float(meta["projector_scale"])
+        self.last = StepState(**{k: arrays.get(f"last_{k}") for k in ("pressure", "cell_u",
+                                                                      "cell_rho")},
+                              n_empty=int(meta["n_empty"]))
+        self.time = float(meta["time"])
+        self.n_steps = int(meta["n_steps"])
+        self.created = {int(k): int(v) for k, v in meta["created"].items()}
+        self.removed = {int(k): int(v) for k, v in meta["removed"].items()}
+        self.timer.seconds = dict(meta["timer"])
+        if self.reseed is not None and meta.get("rng") is not None:
+            self.reseed[2].bit_generator.state = meta["rng"]
 
     # ---- health -------------------------------------------------------------------------
     def check_finite(self) -> None:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import time as _time
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -25,10 +26,14 @@ from .diagnostics import analysis
 from .diagnostics.energy import water_energy
 from .diagnostics.gauges import surface_elevation, surface_profile
 from .model import BlowUpError, Model
+from .guard import Guard
+from .output.checkpoint import (CheckpointError, latest_checkpoint, list_checkpoints,
+                                read_checkpoint, write_checkpoint)
 from .output.files import atomic_write_json, atomic_write_text
 from .output.timeseries import CsvSeries
 from .output.vtk import PvdSeries, write_mesh_snapshot, write_particle_snapshot
 from .particles import AIR, WATER
+from .timestep import EventClock, first_dt, land, max_courant_rate, new_dt
 
 
 @dataclass(frozen=True)
@@ -45,9 +50,16 @@ class Every:
 
 
 class Diagnostics:
-    """Energy, volume and gauges sampled on a schedule; CSVs flushed at every sample."""
+    """Energy, volume and gauges sampled on a schedule; CSVs flushed at every sample.
 
-    def __init__(self, case: Case, model: Model, out: Path):
+    ``resume``: the ``state()`` of an earlier run's diagnostics (restart); its CSVs are reopened,
+    rows after the checkpoint dropped, and sampling continues in them."""
+
+    ENERGY_COLUMNS = ["t", "kinetic", "potential", "total", "kinetic_J_per_m",
+                      "potential_J_per_m", "water_volume_m2", "n_water", "n_air", "empty_cells",
+                      "courant", "dt"]
+
+    def __init__(self, case: Case, model: Model, out: Path, resume: dict | None = None):
         self.case, self.model = case, model
         L = case.domain.length
         xs = list(case.gauges.x)
@@ -55,26 +67,42 @@ class Diagnostics:
             xs.append(0.5 * L)           # the standing-wave analysis reads the gauge at L/2
         self.gauge_x = np.array(xs)
         self.gauge_half_width = case.gauges.width or 4.0 * case.particles.spacing
-        e = water_energy(model.particles, case.fluid.rho_water, case.fluid.gravity, L)
-        self.volume0 = e["volume"]
-        self.still_depth = self.volume0 / L
-        self.e0 = e["potential"] if e["potential"] > 0 else 1.0
         self.rows_t, self.rows_e, self.rows_eta = [], [], []
         self.profiles: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        if resume is None:
+            e = water_energy(model.particles, case.fluid.rho_water, case.fluid.gravity, L)
+            self.volume0 = e["volume"]
+            self.energy0 = e["kinetic"] + e["potential"]
+            self.e0 = e["potential"] if e["potential"] > 0 else 1.0
+        else:
+            self.volume0, self.energy0, self.e0 = (resume[k] for k in ("volume0", "energy0", "e0"))
+        self.still_depth = self.volume0 / L
+        gauge_cols = ["t"] + [f"eta_x{x:g}" for x in self.gauge_x]
+        if resume is not None:
+            until = resume["until"]
+            self.energy_csv = CsvSeries.resume(out / "energy.csv", self.ENERGY_COLUMNS, until)
+            self.gauges_csv = CsvSeries.resume(out / "gauges.csv", gauge_cols, until)
+            t = list(resume["t"])
+            keep = [i for i, ti in enumerate(t) if ti <= until]
+            self.rows_t = [t[i] for i in keep]
+            self.rows_e = [tuple(resume["e"][i]) for i in keep]
+            self.rows_eta = [np.asarray(resume["eta"][i]) for i in keep]
+            self.profiles = {k: v for k, v in resume["profiles"].items() if k <= until}
+            return
         self.energy_csv = CsvSeries(
-            out / "energy.csv",
-            ["t", "kinetic", "potential", "total", "kinetic_J_per_m", "potential_J_per_m",
-             "water_volume_m2", "n_water", "n_air", "empty_cells", "courant"],
+            out / "energy.csv", self.ENERGY_COLUMNS,
             header={"energies": "water only, normalised by the initial potential energy "
                                 f"budget E_p0 = {self.e0:.6g} J/m",
-                    "potential": "relative to still water of the same volume"})
+                    "potential": "relative to still water of the same volume",
+                    "courant": "max over cells of |u| dt / h, h = sqrt(2 A)"})
         self.gauges_csv = CsvSeries(
-            out / "gauges.csv", ["t"] + [f"eta_x{x:g}" for x in self.gauge_x],
+            out / "gauges.csv", gauge_cols,
             header={"gauge_x_m": " ".join(f"{x:g}" for x in self.gauge_x),
                     "eta": "free-surface elevation above still water (m), from water particles "
                            f"(hat kernel half-width {self.gauge_half_width:g} m)"})
 
-    def sample(self, dt: float) -> None:
+    def sample(self, dt: float) -> float:
+        """One row of each series; returns the water's energy (J/m) for the guard."""
         m, c = self.model, self.case
         e = water_energy(m.particles, c.fluid.rho_water, c.fluid.gravity, c.domain.length)
         eta = surface_elevation(m.particles, self.gauge_x, self.gauge_half_width,
@@ -85,8 +113,9 @@ class Diagnostics:
         self.rows_eta.append(eta)
         self.energy_csv.append([m.time, ke, pe, ke + pe, e["kinetic"], e["potential"],
                                 e["volume"], e["n_water"], m.particles.count(AIR),
-                                m.last.n_empty, m.max_courant(dt)])
+                                m.last.n_empty, m.max_courant(dt), dt])
         self.gauges_csv.append([m.time, *eta])
+        return e["kinetic"] + e["potential"]
 
     def profile(self, out: Path) -> tuple[np.ndarray, np.ndarray]:
         """η(x) between the paddle (or x = 0) and the far wall, written to profile_t<t>.csv."""
@@ -95,11 +124,12 @@ class Diagnostics:
         dx = c.output.profile_spacing or 2.0 * c.particles.spacing
         x, eta = surface_profile(m.particles, x0, c.domain.length, dx, self.gauge_half_width,
                                  self.still_depth)
-        with CsvSeries(out / f"profile_t{m.time:g}.csv", ["x", "eta"],
+        t = round(m.time, 9)
+        with CsvSeries(out / f"profile_t{t:g}.csv", ["x", "eta"],
                        header={"t": f"{m.time:.6g}", "eta": "m above still water"}) as f:
             for row in zip(x, eta):
                 f.append(row)
-        self.profiles[round(m.time, 9)] = (x, eta)
+        self.profiles[t] = (x, eta)
         return x, eta
 
     def close(self) -> None:
@@ -112,24 +142,98 @@ class Diagnostics:
         eta = np.array(self.rows_eta).reshape(len(t), -1)
         return t, e, eta
 
+    def state(self) -> tuple[dict[str, np.ndarray], dict]:
+        t, e, eta = self.arrays()
+        arrays = {"diag_t": t, "diag_e": e, "diag_eta": eta}
+        times = sorted(self.profiles)
+        for i, tp in enumerate(times):
+            arrays[f"profile{i}_x"], arrays[f"profile{i}_eta"] = self.profiles[tp]
+        meta = {"volume0": self.volume0, "energy0": self.energy0, "e0": self.e0,
+                "profile_times": times}
+        return arrays, meta
+
+    @staticmethod
+    def resume_state(arrays: dict, meta: dict, until: float) -> dict:
+        return {"volume0": meta["volume0"], "energy0": meta["energy0"], "e0": meta["e0"],
+                "until": until, "t": arrays["diag_t"].tolist(), "e": arrays["diag_e"],
+                "eta": arrays["diag_eta"],
+                "profiles": {float(tp): (arrays[f"profile{i}_x"], arrays[f"profile{i}_eta"])
+                             for i, tp in enumerate(meta["profile_times"])}}
+
+
+# what a restart may change: how long to run, what to write, when to check, and the machine
+RESTART_MAY_CHANGE = ("time.end", "output", "guard", "checkpoint", "run")
+
+
+def _case_differences(a: dict, b: dict, prefix: str = "") -> list[str]:
+    keys = sorted(set(a) | set(b))
+    diffs = []
+    for k in keys:
+        path = f"{prefix}{k}"
+        if any(path == m or path.startswith(m + ".") for m in RESTART_MAY_CHANGE):
+            continue
+        va, vb = a.get(k), b.get(k)
+        if isinstance(va, dict) and isinstance(vb, dict):
+            diffs += _case_differences(va, vb, path + ".")
+        elif va != vb:
+            diffs.append(f"{path} ({va!r} in the checkpoint, {vb!r} now)")
+    return diffs
+
 
 class Simulation:
+    """Runs a model to ``case.time.end``: fixed or adaptive Δt, outputs, guard, checkpoints.
+
+    ``restart``: a run's output folder, its ``checkpoints/`` folder or one checkpoint file; the
+    run continues from the newest checkpoint there (bit for bit the run that never stopped, on
+    the same thread count)."""
+
     def __init__(self, case: Case, out_dir: str | Path | None = None,
-                 model: Model | None = None, progress: bool | None = None):
+                 model: Model | None = None, progress: bool | None = None,
+                 restart: str | Path | None = None):
         self.case = case
         self.out = Path(out_dir if out_dir is not None else Path("runs") / case.run.name)
         self.model = model if model is not None else build_model(case)
-        self.dt = case.time.dt
-        self.n_total = int(round((case.time.end - case.time.start) / self.dt))
+        tm = case.time
+        self.fixed = tm.step == "fixed"
+        h_min = float(np.sqrt(2.0 * self.model.mesh.areas.min()))
+        self.h_min = h_min
+        self.dt = tm.dt if tm.dt is not None else first_dt(
+            h_min, case.fluid.gravity, gravity_cfl=tm.gravity_cfl, dt_max=tm.dt_max)
+        self.tol = 0.5 * self.dt if self.fixed else 1e-9 * max(1.0, abs(tm.end))
+        self.n_total = int(round((tm.end - tm.start) / self.dt)) if self.fixed else None
         self.progress = case.output.progress if progress is None else progress
         self.callbacks: list[tuple[Every, Callable[[Model], None]]] = []
+        self.restart_from = None
+        self._ckpt = None
+        if restart is not None:
+            self.restart_from = latest_checkpoint(restart)
+            self._ckpt = read_checkpoint(self.restart_from)
+            old = tomllib.loads(self._ckpt[1]["case"])
+            diffs = _case_differences(old, case.model_dump(mode="json", exclude_none=True))
+            if diffs:
+                raise CheckpointError(
+                    f"checkpoint '{self.restart_from}' was written by a different case: "
+                    + "; ".join(diffs) + f". A restart may only change {', '.join(RESTART_MAY_CHANGE)}")
+            if self._ckpt[1]["time"] >= tm.end - self.tol:
+                raise CheckpointError(
+                    f"checkpoint '{self.restart_from}' is at t = {self._ckpt[1]['time']:.6g} s, "
+                    f"not before time.end = {tm.end:g} s: nothing to run (extend it with "
+                    f"--set time.end=...)")
+        self._stop_signal: int | None = None
 
     def add_callback(self, schedule: Every, fn: Callable[[Model], None]) -> None:
         self.callbacks.append((schedule, fn))
 
+    @property
+    def steps_planned(self) -> str:
+        if self.fixed:
+            return f"{self.n_total} steps of {self.dt:g} s"
+        return f"adaptive steps (first {self.dt:.3g} s, cfl {self.case.time.cfl:g})"
+
     # ---- the run ----------------------------------------------------------------------
     def run(self) -> dict:
         case, model, out = self.case, self.model, self.out
+        tm = case.time
         try:
             out.mkdir(parents=True, exist_ok=True)
             probe = out / ".write_test"
@@ -139,80 +243,197 @@ class Simulation:
             raise OSError(f"output folder '{out}' cannot be written ({err.strerror}); "
                           "choose another with --out") from None
         atomic_write_text(out / "case.toml", case_to_toml(case))
-        diag = Diagnostics(case, model, out)
+        ckpt_dir = out / "checkpoints"
+        clock = EventClock(tm.start, tm.end, self.tol)
+        clock.every("sample", case.output.interval)
+        clock.every("fields", case.output.fields_interval)
+        clock.every("particles", case.output.particles_interval)
+        clock.at("profile", case.output.profile_times)
+        ck_interval = case.checkpoint.interval
+        if ck_interval is None:
+            ck_interval = (tm.end - tm.start) / 10.0
+        clock.every("checkpoint", ck_interval)
         fields = PvdSeries(out, "fields") if case.output.fields_interval else None
         parts = PvdSeries(out, "particles") if case.output.particles_interval else None
-        sched_diag = Every.interval(case.output.interval, self.dt)
-        sched_fields = (Every.interval(case.output.fields_interval, self.dt)
-                        if fields else None)
-        sched_parts = (Every.interval(case.output.particles_interval, self.dt)
-                       if parts else None)
-        n_water0 = model.particles.count(WATER)
-        profile_steps = {int(round((tp - case.time.start) / self.dt))
-                         for tp in case.output.profile_times}
+        written: set[tuple[str, float]] = set()
+        sim_state = {"dt_prev": self.dt, "rate": 0.0, "wall": 0.0,
+                     "dt_min": math.inf, "dt_max": 0.0, "steps_run": 0}
 
-        written: set[tuple[str, int]] = set()
+        if self._ckpt is not None:
+            arrays, meta = self._ckpt
+            model.restore(arrays, meta["model"] | {"time": meta["time"]})
+            sim_state = dict(meta["sim"])
+            until = model.time + 0.25 * sim_state["dt_prev"]
+            diag = Diagnostics(case, model, out, resume=Diagnostics.resume_state(
+                arrays, meta["diag"], until))
+            clock.restore(meta["clock"])
+            clock.every("checkpoint", ck_interval)          # the new case's interval
+            clock.skip_to(model.time)
+            for series, key in ((fields, "fields"), (parts, "particles")):
+                if series is not None:
+                    series.resume(meta["pvd"].get(key, []), until)
+            written = {(k, float(t)) for k, t in meta["written"]}
+            n_water0 = int(meta["n_water0"])
+        else:
+            diag = Diagnostics(case, model, out)
+            n_water0 = model.particles.count(WATER)
+            diag.sample(self.dt)
+        guard = Guard(case, model, diag.energy0)
 
-        def snapshot(step: int, force: bool = False) -> None:
-            # fields need a solved step (no pressure exists at t = 0); the last step is forced
-            if (fields and (force or sched_fields(step)) and model.last.pressure is not None
-                    and ("f", step) not in written):
-                written.add(("f", step))
+        def snapshot(kind: str) -> None:
+            key = (kind, round(model.time, 9))
+            if key in written:
+                return
+            if kind == "f" and fields and model.last.pressure is not None:
+                written.add(key)   # fields need a solved step (no pressure exists at t = 0)
                 write_mesh_snapshot(fields, model.time, model.mesh.nodes, model.mesh.triangles,
                                     model.last.pressure, model.last.cell_u, model.last.cell_rho)
-            if parts and (force or sched_parts(step)) and ("p", step) not in written:
-                written.add(("p", step))
+            elif kind == "p" and parts:
+                written.add(key)
                 p = model.particles
                 write_particle_snapshot(parts, model.time, p.pos, p.vel, p.phase,
                                         stride=case.output.particle_stride)
 
-        status, reason = "completed", None
+        def checkpoint() -> Path:
+            arrays, mmeta = model.state()
+            darr, dmeta = diag.state()
+            arrays.update(darr)
+            st = dict(sim_state, wall=sim_state["wall"] + (_time.perf_counter() - wall0))
+            meta = {"case": case_to_toml(case), "time": model.time, "model": mmeta,
+                    "sim": st, "diag": dmeta, "clock": clock.state(), "n_water0": n_water0,
+                    "pvd": {"fields": fields.entries if fields else [],
+                            "particles": parts.entries if parts else []},
+                    "written": [list(k) for k in written]}
+            return write_checkpoint(ckpt_dir, model.n_steps, arrays, meta, case.checkpoint.keep)
+
+        if self._ckpt is None:
+            if clock.due("profile", model.time):
+                diag.profile(out)
+            snapshot("p")
+        status, reason, last_ckpt = "completed", None, None
         wall0 = _time.perf_counter()
-        diag.sample(self.dt)
-        snapshot(0)
-        bar = _progress_bar(case, self.progress)
-        step = 0
+        wall_ckpt = wall0
+        bar = _progress_bar(case, self.progress, model.time)
+        moving = model.stretch is not None
+        inv_h = 1.0 / np.sqrt(2.0 * model.mesh.areas)
+        old = self._install_signal_handlers()
         try:
-            for step in range(1, self.n_total + 1):
-                model.step(self.dt)
-                if step % 10 == 0 or step == self.n_total:
-                    model.check_finite()
-                if sched_diag(step):
-                    diag.sample(self.dt)
-                if step in profile_steps:
+            while model.time < tm.end - self.tol:
+                t = model.time
+                if self.fixed:
+                    dt, exact = self.dt, False
+                else:
+                    dt = new_dt(sim_state["dt_prev"], sim_state["rate"], self.h_min,
+                                case.fluid.gravity, cfl=tm.cfl, gravity_cfl=tm.gravity_cfl,
+                                dt_max=tm.dt_max, max_growth=tm.max_growth)
+                    t_next = clock.next_after(t)
+                    dt, exact = land(t, dt, t_next)
+                    if dt < tm.dt_min and not exact:
+                        raise BlowUpError(
+                            f"the adaptive time step fell to {dt:.3g} s < time.dt_min = "
+                            f"{tm.dt_min:g} s after step {model.n_steps}, t = {t:.6g} s (Courant "
+                            f"rate {sim_state['rate']:.3g} /s): the flow is blowing up")
+                model.step(dt)
+                if self.fixed:
+                    model.time = tm.start + model.n_steps * dt    # no round-off drift
+                elif exact:
+                    model.time = t_next
+                sim_state["steps_run"] += 1
+                if not (exact and dt < sim_state["dt_prev"]):   # a landing step is not the rule's
+                    sim_state["dt_prev"] = dt
+                sim_state["dt_min"] = min(sim_state["dt_min"], dt)
+                sim_state["dt_max"] = max(sim_state["dt_max"], dt)
+                if moving:
+                    inv_h = 1.0 / np.sqrt(2.0 * model.mesh.areas)
+                if model.n_steps % guard.check_every == 0:
+                    sim_state["rate"] = guard.check(dt, inv_h)
+                elif not self.fixed:
+                    sim_state["rate"] = max_courant_rate(model.particles.vel,
+                                                         model.particles.cell, inv_h)[0]
+                if clock.due("sample", model.time):
+                    guard.check_energy(diag.sample(dt))
+                if clock.due("profile", model.time):
                     diag.profile(out)
-                snapshot(step)
+                if clock.due("fields", model.time):
+                    snapshot("f")
+                if clock.due("particles", model.time):
+                    snapshot("p")
                 for sched, fn in self.callbacks:
-                    if sched(step):
+                    if sched(model.n_steps):
                         fn(model)
+                now = _time.perf_counter()
+                wall_due = (case.checkpoint.wall_interval > 0
+                            and now - wall_ckpt > case.checkpoint.wall_interval)
+                if clock.due("checkpoint", model.time) or wall_due or self._stop_signal:
+                    guard.check(dt, inv_h)          # never checkpoint a broken state
+                    last_ckpt = checkpoint()
+                    wall_ckpt = _time.perf_counter()
+                if self._stop_signal:
+                    status = "interrupted"
+                    reason = (f"stopped by signal {self._stop_signal} at t = {model.time:.6g} s; "
+                              f"continue with --restart {out}")
+                    break
                 if bar is not None:
-                    bar.set_description_str(
-                        f"{case.run.name}  t = {model.time:.3f}/{case.time.end:g} s",
-                        refresh=False)
-                    bar.update(1)
-            if not sched_diag(step):
-                diag.sample(self.dt)          # the time series always reach the last step
-            snapshot(step, force=True)
+                    bar.set_description_str(f"{case.run.name}  t = {model.time:.3f}/{tm.end:g} s"
+                                            + ("" if self.fixed else f"  dt = {dt:.2e}"),
+                                            refresh=False)
+                    bar.update(model.time - t)
+            if status == "completed":
+                if not diag.rows_t or abs(diag.rows_t[-1] - model.time) > self.tol:
+                    diag.sample(sim_state["dt_prev"])  # the time series always reach the end
+                snapshot("f")
+                snapshot("p")
+                last_ckpt = checkpoint()               # so a finished run can be extended
         except BlowUpError as err:
             status, reason = "failed", str(err)
         except KeyboardInterrupt:
             status, reason = "interrupted", f"interrupted by the user at t = {model.time:.6g} s"
         finally:
+            self._restore_signal_handlers(old)
             if bar is not None:
                 bar.close()
             diag.close()
         wall = _time.perf_counter() - wall0
-        summary = self._summary(diag, status, reason, wall, n_water0)
+        sim_state["wall"] += wall
+        summary = self._summary(diag, status, reason, wall, n_water0, sim_state)
+        kept = list_checkpoints(ckpt_dir)
+        summary["checkpoint"] = str(kept[-1]) if kept else None
         atomic_write_json(out / "summary.json", summary)
         if case.output.plots and len(diag.rows_t) > 2:
             self._plots(diag)
         if status == "failed":
+            where = (f"; the last good checkpoint is '{kept[-1]}'" if kept else "")
             raise BlowUpError(f"{reason}\n(outputs so far are in '{out}', summary.json has "
-                              "\"status\": \"failed\")")
+                              f"\"status\": \"failed\"{where})")
         return summary
 
+    # ---- signals: SIGINT/SIGTERM finish the step, checkpoint and close the outputs ---------
+    def _install_signal_handlers(self):
+        import signal
+        import threading
+
+        if threading.current_thread() is not threading.main_thread():
+            return None
+
+        def handler(signum, frame):
+            if self._stop_signal is not None:       # a second signal: stop at once
+                raise KeyboardInterrupt
+            self._stop_signal = signum
+
+        old = {}
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            old[sig] = signal.signal(sig, handler)
+        return old
+
+    @staticmethod
+    def _restore_signal_handlers(old) -> None:
+        import signal
+
+        for sig, h in (old or {}).items():
+            signal.signal(sig, h)
+
     # ---- after the run ----------------------------------------------------------------
-    def _summary(self, diag: Diagnostics, status, reason, wall, n_water0) -> dict:
+    def _summary(self, diag: Diagnostics, status, reason, wall, n_water0, st) -> dict:
         case, model = self.case, self.model
         t, e, eta = diag.arrays()
         vol = e[:, 2]
@@ -223,9 +444,14 @@ class Simulation:
             "particles_water": int(model.particles.count(WATER)),
             "particles_water_initial": int(n_water0),
             "cells": int(model.mesh.n_cells), "nodes": int(model.mesh.n_nodes),
-            "steps": int(model.n_steps), "dt": self.dt, "t_end": float(model.time),
-            "wall_seconds": wall,
-            "seconds_per_step": wall / max(model.n_steps, 1),
+            "steps": int(model.n_steps), "time_step": case.time.step,
+            "dt": self.dt if self.fixed else None,
+            "dt_smallest": st["dt_min"] if st["steps_run"] else None,
+            "dt_largest": st["dt_max"] if st["steps_run"] else None,
+            "t_end": float(model.time),
+            "wall_seconds": wall, "wall_seconds_all_legs": st["wall"],
+            "restarted_from": str(self.restart_from) if self.restart_from else None,
+            "seconds_per_step": wall / max(st["steps_run"], 1),
             "phase_seconds": {k: round(v, 3) for k, v in model.timer.seconds.items()},
             "threads": _threads(),
             "volume_drift": float((vol[-1] - vol[0]) / vol[0]) if len(vol) else None,
@@ -343,15 +569,16 @@ def _threads() -> int:
     return get_threads()
 
 
-def _progress_bar(case: Case, enabled: bool):
+def _progress_bar(case: Case, enabled: bool, t0: float):
+    """Progress in simulated seconds (steps may vary in length)."""
     if not enabled:
         return None
-    from tqdm import tqdm
-
     import sys
 
-    n_steps = int(round((case.time.end - case.time.start) / case.time.dt))
+    from tqdm import tqdm
+
     tty = sys.stderr.isatty()
-    return tqdm(total=n_steps, desc=case.run.name, dynamic_ncols=True,
+    return tqdm(total=case.time.end - case.time.start, initial=t0 - case.time.start,
+                desc=case.run.name, dynamic_ncols=True,
                 mininterval=0.5 if tty else 30.0, file=sys.stderr,
                 bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")

@@ -41,6 +41,38 @@ class CsvSeries:
         self._file.write(",".join(columns) + "\n")
         self._file.flush()
 
+    @classmethod
+    def resume(cls, path: str | os.PathLike, columns: list[str], until: float) -> "CsvSeries":
+        """Reopen a series written by an earlier run, keeping its header and the rows whose first
+        column (time) is at most ``until``; later rows (and a half-written last line) are dropped,
+        the file is rewritten atomically and new rows are appended (restarts)."""
+        from .files import atomic_write_text
+
+        path = Path(path)
+        with open(path, encoding="utf-8") as f:
+            raw = f.readlines()
+        if raw and not raw[-1].endswith("\n"):
+            raw = raw[:-1]
+        head, body, seen_cols = [], [], False
+        for ln in raw:
+            if not seen_cols:
+                head.append(ln)
+                if not ln.startswith("#"):
+                    seen_cols = True
+                    if [c.strip() for c in ln.strip().split(",")] != [str(c) for c in columns]:
+                        raise ValueError(f"{path}: its columns {ln.strip()!r} are not "
+                                         f"{','.join(columns)}; it belongs to another case")
+            elif ln.strip() and float(ln.split(",", 1)[0]) <= until:
+                body.append(ln)
+        if not seen_cols:
+            raise ValueError(f"{path} has no column-name row")
+        atomic_write_text(path, "".join(head + body))
+        self = cls.__new__(cls)
+        self.path = path
+        self.columns = [str(c) for c in columns]
+        self._file = open(path, "a", newline="", encoding="utf-8")
+        return self
+
     def append(self, row: Sequence[float]) -> None:
         """Write one row of floats (``.10g``) and flush it to disk."""
         if self._file is None:

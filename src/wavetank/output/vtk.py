@@ -45,6 +45,11 @@ class PvdSeries:
         self.name = name
         self.entries: list[tuple[float, str]] = []
 
+    def resume(self, entries: list[tuple[float, str]], until: float) -> None:
+        """Continue a series after a restart: keep the snapshots up to time ``until``."""
+        self.entries = [(float(t), str(f)) for t, f in entries if float(t) <= until]
+        atomic_write_text(self.pvd_path, pvd_text(self.entries))
+
     @property
     def pvd_path(self) -> Path:
         """Path of the ``.pvd`` collection file."""

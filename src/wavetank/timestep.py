@@ -1,0 +1,156 @@
+"""Time-step control: a pure new-Δt rule, landing on output times, and the Courant kernel.
+
+The rule (``new_dt``), for cells of size h_c = √(2 A_c) (the edge of a right-triangle cell):
+
+1. **Particle Courant number.** No particle may cross more than ``cfl`` of its cell per step:
+   Δt ≤ cfl / max_p(|v_p| / h_c(p)). The RK3 walk follows a particle across any number of cells,
+   so this is an accuracy bound (the interpolant is frozen over the step), not a stability one.
+2. **Free-surface gravity waves.** The surface moves with the particles (explicitly) while the
+   pressure that restores it is implicit in the velocity only; a surface mode of wavenumber k
+   then behaves like a harmonic oscillator of frequency ω integrated by a symplectic-Euler-like
+   splitting, stable for ωΔt < 2. The shortest mode the mesh carries has wavelength 2h, so
+   k = π/h and, in deep water, ω² = g k (ρ_w − ρ_a)/(ρ_w + ρ_a) ≤ g π / h. The density jump only
+   lowers ω (by (ρ_w − ρ_a)/(ρ_w + ρ_a) = 0.998 at 1000:1), so the bound is
+   Δt ≤ 2 √(h/(π g)) = 1.13 √(h/g); ``gravity_cfl`` (0.5 by default, ωΔt ≤ 0.89) multiplies
+   √(h_min/g).
+3. **Smoothness.** Δt grows at most by ``max_growth`` per step (it may fall at once) and never
+   exceeds ``dt_max``.
+
+``land`` then shortens the step so it ends exactly on the next output time, splitting the last
+stretch in two equal steps rather than leaving a sliver.
+
+**The PIC fraction α keeps its per-step meaning** when Δt changes: each transfer blends α of PIC
+into the FLIP update, so the PIC damping rate is α/Δt. Measured on the standing wave: the FLIP
+noise is generated per transfer, not per second (α = 0.02 at Δt = 0.005 s is stable, the same
+rate α = 0.004 at Δt = 0.001 s grew the energy 445-fold), so α is held per step.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .jit import jit_parallel, prange
+
+
+@jit_parallel
+def max_courant_rate(vel, cell, inv_h):
+    """max_p |v_p| / h_{cell(p)} (1/s), and the particle where it is reached."""
+    n = vel.shape[0]
+    nt = 64
+    best = np.zeros(nt)
+    where = np.zeros(nt, dtype=np.int64)
+    chunk = (n + nt - 1) // nt
+    for k in prange(nt):
+        b = 0.0
+        w = -1
+        for p in range(k * chunk, min(n, (k + 1) * chunk)):
+            r = (vel[p, 0] * vel[p, 0] + vel[p, 1] * vel[p, 1]) * inv_h[cell[p]] * inv_h[cell[p]]
+            if r > b or not (r == r):     # NaN wins: the guard reports it
+                b = r
+                w = p
+                if not (r == r):
+                    break
+        best[k] = b
+        where[k] = w
+    b = 0.0
+    w = -1
+    for k in range(nt):
+        if best[k] > b or not (best[k] == best[k]):
+            b = best[k]
+            w = where[k]
+            if not (b == b):
+                break
+    return math.sqrt(b), w
+
+
+def new_dt(dt_prev: float, rate: float, h_min: float, g: float, *, cfl: float,
+           gravity_cfl: float, dt_max: float | None, max_growth: float) -> float:
+    """The next Δt from the last one and the Courant rate max |v|/h (1/s). Pure."""
+    dt = max_growth * dt_prev
+    if rate > 0.0:
+        dt = min(dt, cfl / rate)
+    if g > 0.0:
+        dt = min(dt, gravity_cfl * math.sqrt(h_min / g))
+    if dt_max is not None:
+        dt = min(dt, dt_max)
+    return dt
+
+
+def first_dt(h_min: float, g: float, *, gravity_cfl: float, dt_max: float | None) -> float:
+    """A safe first step when the case gives none: a tenth of the gravity bound."""
+    dt = 0.1 * gravity_cfl * math.sqrt(h_min / g) if g > 0 else 1e-3
+    return min(dt, dt_max) if dt_max is not None else dt
+
+
+def land(t: float, dt: float, t_next: float) -> tuple[float, bool]:
+    """Shorten ``dt`` so the clock lands on ``t_next``; returns (Δt, lands exactly)."""
+    left = t_next - t
+    if left <= dt * (1.0 + 1e-9):
+        return left, True
+    if left < 2.0 * dt:
+        return 0.5 * left, False
+    return dt, False
+
+
+class EventClock:
+    """The times at which something must happen (outputs, profiles, checkpoints, the end).
+
+    ``next_after(t)`` is the earliest event strictly after t; ``due(name, t)`` says whether the
+    event ``name`` falls due at t (within ``tol``) and moves it on to its next occurrence.
+    """
+
+    def __init__(self, start: float, end: float, tol: float):
+        self.start, self.end, self.tol = float(start), float(end), float(tol)
+        self.intervals: dict[str, float] = {}
+        self.fixed: dict[str, list[float]] = {}
+        self.next: dict[str, float] = {}
+
+    def every(self, name: str, interval: float, first: float | None = None) -> None:
+        if interval and interval > 0:
+            self.intervals[name] = float(interval)
+            self.next[name] = self.start + interval if first is None else first
+
+    def at(self, name: str, times) -> None:
+        ts = sorted(float(t) for t in times if self.start - self.tol <= t <= self.end + self.tol)
+        if ts:
+            self.fixed[name] = ts
+            self.next[name] = ts[0]
+
+    def skip_to(self, t: float) -> None:
+        """After a restart at t: every event moves to its first occurrence after t."""
+        for name in list(self.next):
+            while name in self.next and self.next[name] <= t + self.tol:
+                self._advance(name)
+
+    def next_after(self, t: float) -> float:
+        cand = [v for v in self.next.values() if v > t + self.tol]
+        return min([self.end] + cand)
+
+    def due(self, name: str, t: float) -> bool:
+        v = self.next.get(name)
+        if v is None or t < v - self.tol:
+            return False
+        while name in self.next and self.next[name] <= t + self.tol:
+            self._advance(name)
+        return True
+
+    def _advance(self, name: str) -> None:
+        if name in self.intervals:
+            # count from the start so that rounding never accumulates
+            k = round((self.next[name] - self.start) / self.intervals[name]) + 1
+            self.next[name] = self.start + k * self.intervals[name]
+        else:
+            ts = self.fixed[name]
+            ts.pop(0)
+            if ts:
+                self.next[name] = ts[0]
+            else:
+                del self.next[name]
+
+    def state(self) -> dict:
+        return {"next": dict(self.next), "fixed": {k: list(v) for k, v in self.fixed.items()}}
+
+    def restore(self, state: dict) -> None:
+        self.next = {k: float(v) for k, v in state["next"].items()}
+        self.fixed = {k: [float(x) for x in v] for k, v in state["fixed"].items()}
