@@ -341,3 +341,20 @@ def test_projector_follows_a_moved_mesh():
     p = 0.5 * m.nodes[:, 0] + 4.0 * m.nodes[:, 1]
     r = gp.project(cell_gradient(p, m.triangles, m.shape_gradients))
     np.testing.assert_allclose(r, np.tile([0.5, 4.0], (m.n_nodes, 1)), atol=1e-10)
+
+
+def test_reused_factorisation_cg_matches_the_direct_solve():
+    """solver.refactor_every > 1: CG preconditioned with an older factorisation gives the direct
+    solution to the CG tolerance, and renews the factorisation on schedule."""
+    from wavetank import build_model, load_case
+
+    m1 = build_model(load_case(None, ["solver.refactor_every=1"]))
+    m5 = build_model(load_case(None, ["solver.refactor_every=5"]))
+    for _ in range(12):
+        m1.step(0.005)
+        m5.step(0.005)
+        p1, p5 = m1.last.pressure, m5.last.pressure
+        assert np.max(np.abs(p5 - p1)) <= 1e-8 * np.max(np.abs(p1))
+    assert m1.pressure_solver.n_factorisations == 12
+    assert m5.pressure_solver.n_factorisations == 3          # steps 1, 6, 11
+    assert m5.pressure_solver.total_iterations > 0

@@ -76,7 +76,8 @@ def build_model(case: Case, mesh=None) -> Model:
     model = Model(mesh, particles, gravity=case.fluid.gravity, transfer=transfer,
                   project_gradient=case.solver.project_gradient, open_boundaries=open_b,
                   pressure_reference=case.boundaries.pressure_reference, wavemaker=motion,
-                  reseed=reseed, rho_air=case.fluid.rho_air)
+                  reseed=reseed, rho_air=case.fluid.rho_air,
+                  pressure_refactor_every=case.solver.refactor_every)
     if motion is not None:
         t = np.linspace(case.time.start, case.time.end, 20001)
         X = np.asarray(motion.position(t), dtype=float)

@@ -65,7 +65,7 @@ class Model:
     def __init__(self, mesh: TriangleMesh, particles: Particles, *, gravity: float,
                  transfer, project_gradient: bool, open_boundaries: tuple[str, ...] = (),
                  pressure_reference=None, wavemaker=None, piston_tag: str = "left",
-                 reseed=None, rho_air: float = 1.0):
+                 reseed=None, rho_air: float = 1.0, pressure_refactor_every: int = 1):
         self.mesh = mesh
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
@@ -80,7 +80,8 @@ class Model:
                              else (mesh.nodes[:, 0].min(), mesh.nodes[:, 1].max()))
             dirichlet = np.array([int(np.argmin(np.sum((mesh.nodes - ref) ** 2, axis=1)))])
         self.dirichlet = dirichlet
-        self.pressure_solver = PressureSolver(mesh, dirichlet)
+        self.pressure_solver = PressureSolver(mesh, dirichlet,
+                                              refactor_every=pressure_refactor_every)
         self.projector = GradientProjector(mesh, self.pressure_solver.pattern)
         self.averager = VertexAverager(mesh, self.is_open)
         self.wall_velocity = np.zeros((len(mesh.boundary_names), 2))
@@ -128,7 +129,7 @@ class Model:
         # 3. intermediate velocity (Eq. 7)
         ustar = f.u + dt * self.gravity
         # 4. pressure (Eq. 8); h·n = 0 on fixed walls, the paddle's velocity on the piston
-        p = self.pressure_solver.solve(f.rho, ustar, dt, self.piston_flux())
+        p = self.pressure_solver.solve(f.rho, ustar, dt, self.piston_flux(), p0=self.last.pressure)
         t0 = tm.add("pressure", t0)
         # 5.–6. gradient (projected, Eq. 12) and correction (Eq. 13)
         grad = cell_gradient(p, mesh.triangles, mesh.shape_gradients) / f.rho[:, None]
@@ -204,7 +205,9 @@ class Model:
             v = getattr(self.last, k)
             if v is not None:
                 arrays[f"last_{k}"] = v
-        meta = {"time": self.time, "n_steps": self.n_steps,
+        parr, pmeta = self.pressure_solver.state()
+        arrays.update(parr)
+        meta = {"time": self.time, "n_steps": self.n_steps, "pressure_solver": pmeta,
                 "particle_area": p.area, "n_empty": self.last.n_empty,
                 "created": {str(k): v for k, v in self.created.items()},
                 "removed": {str(k): v for k, v in self.removed.items()},
@@ -231,6 +234,7 @@ class Model:
             self.mesh.moved(arrays["mesh_nodes"])
             self.pressure_solver.refresh_geometry()
         self.projector._scale = float(meta["projector_scale"])
+        self.pressure_solver.restore(arrays, meta["pressure_solver"])
         self.last = StepState(**{k: arrays.get(f"last_{k}") for k in ("pressure", "cell_u",
                                                                       "cell_rho")},
                               n_empty=int(meta["n_empty"]))

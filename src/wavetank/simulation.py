@@ -24,7 +24,7 @@ from .build import build_model
 from .case import Case, case_to_toml
 from .diagnostics import analysis
 from .diagnostics.energy import water_energy
-from .diagnostics.gauges import surface_elevation, surface_profile
+from .diagnostics.gauges import surface_elevation, surface_profile, surface_volume
 from .model import BlowUpError, Model
 from .guard import Guard
 from .output.checkpoint import (CheckpointError, latest_checkpoint, list_checkpoints,
@@ -57,7 +57,7 @@ class Diagnostics:
 
     ENERGY_COLUMNS = ["t", "kinetic", "potential", "total", "kinetic_J_per_m",
                       "potential_J_per_m", "water_volume_m2", "n_water", "n_air", "empty_cells",
-                      "courant", "dt"]
+                      "courant", "dt", "surface_volume_m2"]
 
     def __init__(self, case: Case, model: Model, out: Path, resume: dict | None = None):
         self.case, self.model = case, model
@@ -67,7 +67,7 @@ class Diagnostics:
             xs.append(0.5 * L)           # the standing-wave analysis reads the gauge at L/2
         self.gauge_x = np.array(xs)
         self.gauge_half_width = case.gauges.width or 4.0 * case.particles.spacing
-        self.rows_t, self.rows_e, self.rows_eta = [], [], []
+        self.rows_t, self.rows_e, self.rows_eta, self.rows_sv = [], [], [], []
         self.profiles: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         if resume is None:
             e = water_energy(model.particles, case.fluid.rho_water, case.fluid.gravity, L)
@@ -87,6 +87,7 @@ class Diagnostics:
             self.rows_t = [t[i] for i in keep]
             self.rows_e = [tuple(resume["e"][i]) for i in keep]
             self.rows_eta = [np.asarray(resume["eta"][i]) for i in keep]
+            self.rows_sv = [float(resume["sv"][i]) for i in keep]
             self.profiles = {k: v for k, v in resume["profiles"].items() if k <= until}
             return
         self.energy_csv = CsvSeries(
@@ -94,7 +95,9 @@ class Diagnostics:
             header={"energies": "water only, normalised by the initial potential energy "
                                 f"budget E_p0 = {self.e0:.6g} J/m",
                     "potential": "relative to still water of the same volume",
-                    "courant": "max over cells of |u| dt / h, h = sqrt(2 A)"})
+                    "courant": "max over cells of |u| dt / h, h = sqrt(2 A)",
+                    "surface_volume_m2": "area under the highest water particle of each "
+                    "2-spacing column (falls if particles crowd; water_volume_m2 = n A_p cannot)"})
         self.gauges_csv = CsvSeries(
             out / "gauges.csv", gauge_cols,
             header={"gauge_x_m": " ".join(f"{x:g}" for x in self.gauge_x),
@@ -111,9 +114,12 @@ class Diagnostics:
         self.rows_t.append(m.time)
         self.rows_e.append((ke, pe, e["volume"]))
         self.rows_eta.append(eta)
+        x0 = float(m.mesh.nodes[:, 0].min())
+        sv = surface_volume(m.particles, x0, c.domain.length, 2.0 * c.particles.spacing)
+        self.rows_sv.append(sv)
         self.energy_csv.append([m.time, ke, pe, ke + pe, e["kinetic"], e["potential"],
                                 e["volume"], e["n_water"], m.particles.count(AIR),
-                                m.last.n_empty, m.max_courant(dt), dt])
+                                m.last.n_empty, m.max_courant(dt), dt, sv])
         self.gauges_csv.append([m.time, *eta])
         return e["kinetic"] + e["potential"]
 
@@ -144,7 +150,7 @@ class Diagnostics:
 
     def state(self) -> tuple[dict[str, np.ndarray], dict]:
         t, e, eta = self.arrays()
-        arrays = {"diag_t": t, "diag_e": e, "diag_eta": eta}
+        arrays = {"diag_t": t, "diag_e": e, "diag_eta": eta, "diag_sv": np.array(self.rows_sv)}
         times = sorted(self.profiles)
         for i, tp in enumerate(times):
             arrays[f"profile{i}_x"], arrays[f"profile{i}_eta"] = self.profiles[tp]
@@ -156,7 +162,7 @@ class Diagnostics:
     def resume_state(arrays: dict, meta: dict, until: float) -> dict:
         return {"volume0": meta["volume0"], "energy0": meta["energy0"], "e0": meta["e0"],
                 "until": until, "t": arrays["diag_t"].tolist(), "e": arrays["diag_e"],
-                "eta": arrays["diag_eta"],
+                "eta": arrays["diag_eta"], "sv": arrays["diag_sv"],
                 "profiles": {float(tp): (arrays[f"profile{i}_x"], arrays[f"profile{i}_eta"])
                              for i, tp in enumerate(meta["profile_times"])}}
 
@@ -437,6 +443,7 @@ class Simulation:
         case, model = self.case, self.model
         t, e, eta = diag.arrays()
         vol = e[:, 2]
+        sv = np.array(diag.rows_sv)
         s = {
             "status": status, "reason": reason,
             "case": case.run.name,
@@ -456,6 +463,9 @@ class Simulation:
             "threads": _threads(),
             "volume_drift": float((vol[-1] - vol[0]) / vol[0]) if len(vol) else None,
             "max_abs_volume_drift": float(np.max(np.abs(vol - vol[0])) / vol[0]) if len(vol) else None,
+            # the area under the particles' free surface: falls if the water's particles crowd
+            "surface_volume_drift": float(sv[-1] / sv[0] - 1.0) if len(sv) else None,
+            "max_abs_surface_volume_drift": float(np.max(np.abs(sv / sv[0] - 1.0))) if len(sv) else None,
         }
         names = {WATER: "water", AIR: "air"}
         s["particles_created"] = {names[k]: v for k, v in model.created.items()}

@@ -101,6 +101,9 @@ class Transfer(_Table):
 
 class Solver(_Table):
     project_gradient: bool = Field(True, description="Eq. 12: L2-project (1/ρ)∇p onto P1")
+    refactor_every: int = Field(20, ge=1, description="pressure: renew the direct factorisation "
+                                "every this many steps and solve the steps between by CG "
+                                "preconditioned with it (1: a direct solve every step)")
 
 
 class Boundaries(_Table):

@@ -89,3 +89,26 @@ def _hat_cdf(s, h):
     a = np.abs(s)
     v = (a - 0.5 * a * a / h) / h
     return np.sign(s) * v
+
+
+@jit
+def _column_tops(pos, phase, x0, width, n):
+    top = np.full(n, -np.inf)
+    for p in range(pos.shape[0]):
+        if phase[p] != WATER:
+            continue
+        b = int((pos[p, 0] - x0) / width)
+        if 0 <= b < n and pos[p, 1] > top[b]:
+            top[b] = pos[p, 1]
+    return top
+
+
+def surface_volume(particles, x_start: float, x_end: float, width: float) -> float:
+    """Water area under the free surface (m² per m width, flat bed at y = 0) from the highest
+    water particle in columns of ``width``: unlike the particle count (n A_p), it falls when the
+    water's particles crowd together, so it measures the volume the water really fills."""
+    n = max(1, int(np.floor((x_end - x_start) / width)))
+    w = (x_end - x_start) / n
+    top = _column_tops(particles.pos, particles.phase, x_start, w, n)
+    top = np.where(np.isfinite(top), top, 0.0)
+    return float(top.sum() * w)

@@ -4,8 +4,15 @@
 
 and p = 0 on Dirichlet nodes (the open top, or one reference node in a closed basin, which
 fixes the pressure level of the otherwise pure-Neumann problem). The matrix is assembled into a
-fixed pattern each step and factorised directly (SuperLU); at the sizes of the paper's meshes
-(≤ 1e4 nodes) that is a few milliseconds.
+fixed pattern each step.
+
+The matrix changes little from step to step (ρ only where the interface crosses cells, the
+geometry only by the piston's uniform stretch), so a factorisation (SuperLU) is kept and used as
+the preconditioner of a conjugate-gradient solve warm-started from the last pressure, and is
+renewed every ``refactor_every`` steps, or when CG needs more than ``max_iterations``.
+``refactor_every = 1`` is the plain direct solve of every step. The renewal is tied to the step
+count and the matrix it factorised is kept (``state``), so a restart renews the same
+factorisation and continues bit for bit.
 """
 from __future__ import annotations
 
@@ -16,29 +23,97 @@ from .assembly import Pattern, load_grad_test, stiffness_elements
 
 
 class PressureSolver:
-    def __init__(self, mesh, dirichlet_nodes: np.ndarray):
+    def __init__(self, mesh, dirichlet_nodes: np.ndarray, refactor_every: int = 1,
+                 rtol: float = 1e-10, max_iterations: int = 30):
         self.mesh = mesh
         self.pattern = Pattern(mesh.triangles, mesh.n_nodes)
         self.dirichlet = np.asarray(dirichlet_nodes, dtype=np.int64)
         if self.dirichlet.size == 0:
             raise ValueError("the pressure problem needs at least one Dirichlet node")
         self._zero, self._diag = self.pattern.dirichlet_mask(self.dirichlet)
+        self.refactor_every = int(refactor_every)
+        self.rtol, self.max_iterations = float(rtol), int(max_iterations)
+        self._lu = None
+        self._factored_data = None     # the matrix values the factorisation is of
+        self.n_solves = 0
+        self.iterations = 0            # CG iterations of the last solve (0: direct)
+        self.total_iterations = 0
+        self.n_factorisations = 0
         self.refresh_geometry()
 
     def refresh_geometry(self) -> None:
         """Call after the mesh nodes move."""
         self._stiff = stiffness_elements(self.mesh.areas, self.mesh.shape_gradients)
 
-    def solve(self, rho_cell: np.ndarray, ustar_cell: np.ndarray, dt: float,
-              boundary_flux: np.ndarray | None = None) -> np.ndarray:
-        """boundary_flux: ∮ h·n φ_i per node (n_nodes,), or None for fixed walls."""
-        m = self.mesh
+    def matrix(self, rho_cell: np.ndarray, dt: float):
         K = self.pattern.assemble((dt / rho_cell)[:, None, None] * self._stiff)
         K.data[self._zero] = 0.0
         K.data[self._diag] = 1.0
+        return K
+
+    def _factor(self, K) -> None:
+        self._lu = spla.splu(K.tocsc(), permc_spec="MMD_AT_PLUS_A")
+        self._factored_data = K.data.copy()
+        self.n_factorisations += 1
+
+    def solve(self, rho_cell: np.ndarray, ustar_cell: np.ndarray, dt: float,
+              boundary_flux: np.ndarray | None = None, p0: np.ndarray | None = None) -> np.ndarray:
+        """boundary_flux: ∮ h·n φ_i per node (n_nodes,), or None for fixed walls; p0: the last
+        pressure (the CG's first guess)."""
+        m = self.mesh
+        K = self.matrix(rho_cell, dt)
         b = load_grad_test(m.areas, m.shape_gradients, ustar_cell, m.triangles, m.n_nodes)
         if boundary_flux is not None:
             b -= boundary_flux
         b[self.dirichlet] = 0.0
-        lu = spla.splu(K.tocsc(), permc_spec="MMD_AT_PLUS_A")
-        return lu.solve(b)
+        renew = self._lu is None or self.n_solves % self.refactor_every == 0
+        self.n_solves += 1
+        if not renew:
+            x, it = self._pcg(K, b, p0)
+            if x is not None:
+                self.iterations = it
+                self.total_iterations += it
+                return x
+        self._factor(K)
+        self.iterations = 0
+        return self._lu.solve(b)
+
+    def _pcg(self, K, b, x0):
+        """Preconditioned CG with the kept factorisation; (None, it) if it does not converge."""
+        lu = self._lu
+        x = np.zeros_like(b) if x0 is None else x0.copy()
+        x[self.dirichlet] = 0.0
+        r = b - K @ x
+        bnorm = np.linalg.norm(b)
+        if bnorm == 0.0:
+            return np.zeros_like(b), 0
+        tol = self.rtol * bnorm
+        if np.linalg.norm(r) <= tol:
+            return x, 0
+        z = lu.solve(r)
+        d = z.copy()
+        rz = r @ z
+        for it in range(1, self.max_iterations + 1):
+            Kd = K @ d
+            a = rz / (d @ Kd)
+            x += a * d
+            r -= a * Kd
+            if np.linalg.norm(r) <= tol:
+                return x, it
+            z = lu.solve(r)
+            rz_new = r @ z
+            d = z + (rz_new / rz) * d
+            rz = rz_new
+        return None, self.max_iterations
+
+    # ---- restart ------------------------------------------------------------------------
+    def state(self) -> tuple[dict, dict]:
+        arrays = {} if self._factored_data is None else {"pressure_factored": self._factored_data}
+        return arrays, {"n_solves": self.n_solves}
+
+    def restore(self, arrays: dict, meta: dict) -> None:
+        self.n_solves = int(meta["n_solves"])
+        if "pressure_factored" in arrays:
+            K = self.matrix(np.ones(self.mesh.n_cells), 1.0)
+            K.data[:] = arrays["pressure_factored"]
+            self._factor(K)
