@@ -99,3 +99,20 @@ def test_reduced_standing_wave_period_energy_volume(tmp_path, weighting):
         assert abs(s["period_measured"] / T - 1) < 0.08
         assert 0.2 < total[i2] < 0.8
         assert np.all(np.diff(total[::20]) < 0.02)
+
+
+def test_volume_correction_stops_the_water_crowding(tmp_path):
+    """solver.volume_correction_time: the area under the water's free surface (which the particle
+    count cannot see) shrinks as particles crowd; the correction holds it. Measured (reduced
+    Table 1, Eq. 5 fit, 2 periods): −0.78% without, −0.06% with τ = 1 s."""
+    drift = {}
+    for tau in (0.0, 1.0):
+        case = load_case("cases/standing_wave.toml", [
+            "mesh.nx=40", "mesh.ny=20", "particles.spacing=0.05", "time.dt=0.005",
+            "time.end=7.5", "output.fields_interval=0", "output.particles_interval=0",
+            "output.plots=false", "output.progress=false", f"solver.volume_correction_time={tau}"])
+        s = Simulation(case, tmp_path / f"tau{tau}").run()
+        assert s["particles_water"] == s["particles_water_initial"]
+        drift[tau] = s["surface_volume_drift"]
+    assert drift[0.0] < -0.004                   # the crowding is real ...
+    assert abs(drift[1.0]) < 0.25 * abs(drift[0.0])   # ... and the correction removes most of it

@@ -208,22 +208,31 @@ def test_a_killed_run_leaves_readable_time_series(tmp_path):
 
 
 @pytest.mark.slow
-def test_reduced_standing_wave_runs_fifty_periods(tmp_path):
-    """#6 item 7: the built-in reduced standing wave for 50 periods (187 s, 37 400 steps):
-    no blow-up, water volume drift under 1%, no water particle created or lost."""
+@pytest.mark.parametrize("weighting", ["unweighted", "mass"])
+def test_reduced_standing_wave_runs_fifty_periods(tmp_path, weighting, tau=1.0):
+    """#6 item 7: the reduced Table 1 standing wave (40 × 20 cells, Δx_p = 0.05 m, Δt = 0.005 s)
+    for 50 periods (187 s, 37 400 steps): no blow-up, the water's volume (the area under its
+    free surface, which sees particles crowding) drifts under 1%, no water created or lost.
+    Measured: the paper's unweighted fit passes; the mass-weighted fit trips the energy guard
+    after about 14 periods (FLIP noise growth, issue #5), so that case is an expected failure."""
+    if weighting == "mass":
+        pytest.xfail("mass-weighted PIC/FLIP gains energy over long runs (issue #5)")
     T = 3.7372
-    case = load_case(None, [f"time.end={50 * T:.4f}", "output.interval=0.05",
-                            "output.fields_interval=0", "output.particles_interval=0",
-                            "output.progress=false"])
+    case = load_case("cases/standing_wave.toml", [
+        "mesh.nx=40", "mesh.ny=20", "particles.spacing=0.05", "time.dt=0.005",
+        f"transfer.weighting={weighting}", f"time.end={50 * T:.4f}", "output.interval=0.05",
+        f"solver.volume_correction_time={tau}",
+        "output.fields_interval=0", "output.particles_interval=0", "output.progress=false"])
     s = Simulation(case, tmp_path).run()
     assert s["status"] == "completed"
-    assert s["max_abs_volume_drift"] < 0.01
+    assert s["max_abs_surface_volume_drift"] < 0.01
     assert s["particles_water"] == s["particles_water_initial"]
     _, e = read_csv_series(tmp_path / "energy.csv")
     total = e[:, 3]
     assert np.all(np.isfinite(total)) and total.max() < 2.0
-    (tmp_path.parent / "fifty_periods.json").write_text(json.dumps(
+    (tmp_path.parent / f"fifty_periods_{weighting}.json").write_text(json.dumps(
         {"wall_seconds": s["wall_seconds"], "steps": s["steps"],
-         "max_abs_volume_drift": s["max_abs_volume_drift"],
+         "max_abs_surface_volume_drift": s["max_abs_surface_volume_drift"],
+         "surface_volume_drift": s["surface_volume_drift"],
          "energy_total_final": float(total[-1]), "energy_total_max": float(total.max()),
          "energy_total_min": float(total.min()), "period_measured": s["period_measured"]}))

@@ -65,7 +65,8 @@ class Model:
     def __init__(self, mesh: TriangleMesh, particles: Particles, *, gravity: float,
                  transfer, project_gradient: bool, open_boundaries: tuple[str, ...] = (),
                  pressure_reference=None, wavemaker=None, piston_tag: str = "left",
-                 reseed=None, rho_air: float = 1.0, pressure_refactor_every: int = 1):
+                 reseed=None, rho_air: float = 1.0, pressure_refactor_every: int = 1,
+                 volume_correction_time: float = 0.0):
         self.mesh = mesh
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
@@ -92,6 +93,7 @@ class Model:
             self.stretch = PistonStretch(mesh)
             self._piston_edges = np.flatnonzero(mesh.boundary_edge_tags == self.piston_tag)
         self.reseed = reseed            # None or (n_min, n_max, rng)
+        self.volume_correction_time = float(volume_correction_time)
         self.rho_air = float(rho_air)
         self.created = {WATER: 0, AIR: 0}     # particles added / removed, per phase
         self.removed = {WATER: 0, AIR: 0}
@@ -117,6 +119,25 @@ class Model:
         return np.bincount(e.ravel(), weights=np.repeat(0.5 * hn * length, 2),
                            minlength=m.n_nodes)
 
+    def volume_source(self, f) -> np.ndarray | None:
+        """Target divergence that undoes particle crowding (solver.volume_correction_time τ):
+
+            s_c = clip(φ_c − 1, ±0.5) / τ,   φ_c = N_c A_p / A_c,
+
+        in cells holding water (φ_c: the particles' fill of the cell, 1 as seeded). Crowded
+        cells (φ > 1) expand, sparse ones contract, over the time τ. In a closed tank the mean
+        is removed (Σ s A = 0, the divergence the walls allow)."""
+        tau = self.volume_correction_time
+        if tau <= 0.0:
+            return None
+        m = self.mesh
+        phi = f.count * self.particles.area / m.areas
+        water = f.rho > 2.0 * self.rho_air
+        s = np.where(water, np.clip(phi - 1.0, -0.5, 0.5), 0.0) / tau
+        if not self.is_open.any():
+            s -= np.sum(s * m.areas) / np.sum(m.areas)
+        return s
+
     def step(self, dt: float) -> None:
         mesh, parts, tm = self.mesh, self.particles, self.timer
         t0 = _time.perf_counter()
@@ -129,7 +150,8 @@ class Model:
         # 3. intermediate velocity (Eq. 7)
         ustar = f.u + dt * self.gravity
         # 4. pressure (Eq. 8); h·n = 0 on fixed walls, the paddle's velocity on the piston
-        p = self.pressure_solver.solve(f.rho, ustar, dt, self.piston_flux(), p0=self.last.pressure)
+        p = self.pressure_solver.solve(f.rho, ustar, dt, self.piston_flux(), p0=self.last.pressure,
+                                       source=self.volume_source(f))
         t0 = tm.add("pressure", t0)
         # 5.–6. gradient (projected, Eq. 12) and correction (Eq. 13)
         grad = cell_gradient(p, mesh.triangles, mesh.shape_gradients) / f.rho[:, None]

@@ -11,8 +11,14 @@ The rule (``new_dt``), for cells of size h_c = √(2 A_c) (the edge of a right-t
    splitting, stable for ωΔt < 2. The shortest mode the mesh carries has wavelength 2h, so
    k = π/h and, in deep water, ω² = g k (ρ_w − ρ_a)/(ρ_w + ρ_a) ≤ g π / h. The density jump only
    lowers ω (by (ρ_w − ρ_a)/(ρ_w + ρ_a) = 0.998 at 1000:1), so the bound is
-   Δt ≤ 2 √(h/(π g)) = 1.13 √(h/g); ``gravity_cfl`` (0.5 by default, ωΔt ≤ 0.89) multiplies
-   √(h_min/g).
+   Δt ≤ 2 √(h/(π g)) = 1.13 √(h/g) for stability; ``gravity_cfl`` multiplies √(h_min/g).
+   **Accuracy needs far less.** Measured on the standing wave (mass-weighted fit, α = 0.02, water
+   energy after 6 s, h = √(2A)): on 40 × 20 cells with Δx_p = 0.05 m, gravity_cfl 0.022 keeps
+   1.04 E0, 0.035 keeps 0.83 and 0.044 keeps 0.73; on 80 × 40 cells with Δx_p = 0.02 m (Table 1),
+   0.016 keeps 1.06, 0.031 keeps 1.03, 0.063 keeps 0.92. The loss grows with the particles per
+   cell (80 × 40 cells with Δx_p = 0.05 m keeps 1.00 at 0.063). The default, 0.025, is where the
+   step stops costing energy on these meshes; the loss is a splitting error of the scheme, not a
+   stability limit, and is tracked in issue #5.
 3. **Smoothness.** Δt grows at most by ``max_growth`` per step (it may fall at once) and never
    exceeds ``dt_max``.
 

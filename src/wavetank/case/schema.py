@@ -104,6 +104,10 @@ class Solver(_Table):
     refactor_every: int = Field(20, ge=1, description="pressure: renew the direct factorisation "
                                 "every this many steps and solve the steps between by CG "
                                 "preconditioned with it (1: a direct solve every step)")
+    volume_correction_time: float = Field(0.0, ge=0, description="τ (s): cells whose particles "
+                                          "crowd (or thin) relative to their seeding expand (or "
+                                          "contract) over τ through the pressure equation; "
+                                          "0: off (the paper)")
 
 
 class Boundaries(_Table):
@@ -182,9 +186,10 @@ class Time(_Table):
     end: float = Field(gt=0)
     start: float = Field(0.0, ge=0)
     cfl: float = Field(0.5, gt=0, le=2.0, description="target particle Courant number |u|Δt/h")
-    gravity_cfl: float = Field(0.5, gt=0, le=2.0,
-                               description="Δt ≤ gravity_cfl · √(h_min / g), the shortest "
-                               "resolved surface wave's bound")
+    gravity_cfl: float = Field(0.025, gt=0, le=2.0,
+                               description="Δt ≤ gravity_cfl · √(h_min / g): stable below 1.13, "
+                               "but accurate (energy kept within a few % over 4 periods) only "
+                               "below about 0.03; see wavetank.timestep")
     dt_max: float | None = Field(None, gt=0, description="largest adaptive Δt (s); default: none")
     dt_min: float = Field(1e-6, gt=0, description="an adaptive Δt below this stops the run")
     max_growth: float = Field(1.2, gt=1.0, le=10.0,

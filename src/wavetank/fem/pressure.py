@@ -57,14 +57,19 @@ class PressureSolver:
         self.n_factorisations += 1
 
     def solve(self, rho_cell: np.ndarray, ustar_cell: np.ndarray, dt: float,
-              boundary_flux: np.ndarray | None = None, p0: np.ndarray | None = None) -> np.ndarray:
+              boundary_flux: np.ndarray | None = None, p0: np.ndarray | None = None,
+              source: np.ndarray | None = None) -> np.ndarray:
         """boundary_flux: ∮ h·n φ_i per node (n_nodes,), or None for fixed walls; p0: the last
-        pressure (the CG's first guess)."""
+        pressure (the CG's first guess); source: a target divergence s per cell (1/s), adding
+        ∫ s q to the right-hand side so that ∇·u^{n+1} = s (weakly)."""
         m = self.mesh
         K = self.matrix(rho_cell, dt)
         b = load_grad_test(m.areas, m.shape_gradients, ustar_cell, m.triangles, m.n_nodes)
         if boundary_flux is not None:
             b -= boundary_flux
+        if source is not None:
+            b += np.bincount(m.triangles.ravel(), weights=np.repeat(source * m.areas / 3.0, 3),
+                             minlength=m.n_nodes)
         b[self.dirichlet] = 0.0
         renew = self._lu is None or self.n_solves % self.refactor_every == 0
         self.n_solves += 1

@@ -1,0 +1,77 @@
+#!/usr/bin/env python
+"""Time to solution of the paper's cases (issue #4 item 3): full runs, not extrapolations.
+
+    python benchmarks/time_to_solution.py [--runs table1,table2,table1_adaptive] [--out DIR]
+
+Each run is ``wavetank``'s ``Simulation`` on the case exactly as in ``cases/`` (Table 1:
+80 × 40 × 2 cells, 500 000 particles, Δt = 0.001 s, 15 s; Table 2: 500 × 20 × 2 cells, 360 000
+particles, Δt = 0.001 s, 10 s), with the case's own outputs (gauges, energy, snapshots), so the
+wall time is what a user waits. ``table1_adaptive`` is Table 1 with ``time.step = "adaptive"``
+(the step chosen by ``wavetank.timestep``) and the mass-weighted fit it is meant for;
+``table1_mass`` the same fit at the fixed Δt, for comparison. The figures go into the
+``time_to_solution`` entry of ``benchmarks/results/bench.json`` (the other entries, written by
+``benchmarks/run.py``, are kept), with the thread count, steps, wall time, phase times and each
+case's physics figures, and the ratio to the paper's 176 / 180 min on one core.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
+
+from wavetank import Simulation, load_case  # noqa: E402
+from wavetank.output.files import atomic_write_json  # noqa: E402
+
+PAPER_MIN = {"table1": 176.0, "table2": 180.0}
+RUNS = {
+    "table1": ("cases/standing_wave.toml", [], "table1"),
+    "table1_mass": ("cases/standing_wave.toml", ["transfer.weighting=mass"], "table1"),
+    "table1_adaptive": ("cases/standing_wave.toml",
+                        ["transfer.weighting=mass", "time.step=adaptive"], "table1"),
+    "table2": ("cases/solitary_flat_h020.toml", [], "table2"),
+}
+KEEP = ["status", "steps", "dt", "dt_smallest", "dt_largest", "wall_seconds", "seconds_per_step",
+        "phase_seconds", "threads", "particles", "cells", "period_measured", "period_theory",
+        "energy_loss_after_4_periods", "amplitude_ratio_after_4_periods", "crest_height_t8",
+        "crest_height_t8_over_target", "celerity_measured", "celerity_theory",
+        "max_abs_surface_volume_drift", "volume_drift"]
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--runs", default="table1,table2,table1_adaptive")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "out"))
+    ap.add_argument("--bench", default=str(ROOT / "benchmarks" / "results" / "bench.json"))
+    ap.add_argument("--set", dest="overrides", action="append", default=[],
+                    help="extra case overrides for every run (smoke tests only)")
+    args = ap.parse_args(argv)
+    results = {}
+    for name in args.runs.split(","):
+        path, over, paper = RUNS[name]
+        case = load_case(ROOT / path, over + ["output.progress=false"] + args.overrides)
+        t0 = time.perf_counter()
+        s = Simulation(case, Path(args.out) / name).run()
+        total = time.perf_counter() - t0
+        r = {k: s.get(k) for k in KEEP}
+        r.update(case=path, overrides=over, wall_seconds_with_setup_and_output=total,
+                 paper_minutes_one_core=PAPER_MIN[paper],
+                 speedup_vs_paper=PAPER_MIN[paper] * 60.0 / total)
+        results[name] = r
+        print(f"{name:16s} {s['steps']:6d} steps  {total:7.1f} s  "
+              f"({r['speedup_vs_paper']:.0f}x the paper's {PAPER_MIN[paper]:.0f} min)", flush=True)
+    bench = Path(args.bench)
+    data = json.loads(bench.read_text()) if bench.exists() else {}
+    data.setdefault("time_to_solution", {}).update(results)
+    data["time_to_solution_date"] = time.strftime("%Y-%m-%dT%H:%M:%S")
+    bench.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(bench, data)
+    return results
+
+
+if __name__ == "__main__":
+    main()
