@@ -11,10 +11,17 @@ from .particles import seed_two_phase
 from .transfer import make_transfer
 
 
+def bed_profile(case: Case):
+    """The case's bed as a BedProfile, or None for the default flat bed at y = 0."""
+    return case.bed.profile() if case.bed is not None else None
+
+
 def build_mesh(case: Case):
     m = case.mesh
     if m.kind == "structured":
         return rectangle_mesh(case.domain.length, case.domain.height, m.nx, m.ny, m.diagonal)
+    if m.kind == "gmsh":
+        return _gmsh_mesh(case)
     from .mesh import MeshError, read_mesh
 
     try:
@@ -22,20 +29,29 @@ def build_mesh(case: Case):
     except MeshError as err:
         text = str(err).replace(f"mesh file '{m.file}'", f"mesh.file = '{m.file}'", 1)
         raise MeshError(text) from None
-    # the file must fill the flume the particles are seeded in, Ω = [0, L] × [0, H]
+    # the file must fill the flume the particles are seeded in, Ω = [0, L] × [0, H] above
+    # the bed
     L, H = case.domain.length, case.domain.height
+    bed = bed_profile(case)
+    y0 = float(bed.z.min()) if bed is not None else 0.0
     lo, hi = mesh.nodes.min(axis=0), mesh.nodes.max(axis=0)
     tol = 1e-9 * max(L, H)
-    if np.any(np.abs(lo) > tol) or abs(hi[0] - L) > tol or abs(hi[1] - H) > tol:
+    if (abs(lo[0]) > tol or abs(lo[1] - y0) > tol or abs(hi[0] - L) > tol
+            or abs(hi[1] - H) > tol):
         raise MeshError(f"mesh.file = '{m.file}' spans [{lo[0]:g}, {hi[0]:g}] × "
-                        f"[{lo[1]:g}, {hi[1]:g}] m but the domain is [0, {L:g}] × [0, {H:g}] m; "
-                        f"set domain.length = {hi[0] - lo[0]:g} and domain.height = "
-                        f"{hi[1] - lo[1]:g} with the mesh's corner at (0, 0)")
+                        f"[{lo[1]:g}, {hi[1]:g}] m but the domain is [0, {L:g}] × [{y0:g}, {H:g}] "
+                        f"m; set domain.length = {hi[0] - lo[0]:g} and domain.height = "
+                        f"{hi[1]:g} with the mesh's corner at (0, 0)"
+                        + ("" if bed is not None else
+                           " (a mesh over a bar or slope also needs the [bed] it follows)"))
     area = float(mesh.areas.sum())
-    if abs(area - L * H) > 1e-9 * L * H:
-        raise MeshError(f"mesh.file = '{m.file}' covers {area:.6g} m² of the {L * H:.6g} m² "
-                        "flume [0, domain.length] × [0, domain.height]; particles are seeded "
-                        "over the whole rectangle, so the mesh must fill it")
+    want = L * H - (bed.integral(0.0, L) if bed is not None else 0.0)
+    if abs(area - want) > 1e-9 * L * H:
+        raise MeshError(f"mesh.file = '{m.file}' covers {area:.6g} m² of the {want:.6g} m² "
+                        "flume [0, domain.length] × [0, domain.height] above the bed; particles "
+                        "are seeded over all of it, so the mesh must fill it"
+                        + (" (a mesh over a bar or slope needs the [bed] it follows)"
+                           if bed is None else " (does the mesh follow [bed]?)"))
     # every cell must start with particles: the spacing may not exceed the shortest edge
     # (for the structured mesh this is the same rule as spacing ≤ min(dx, dy))
     e = mesh.nodes[mesh.triangles] - mesh.nodes[np.roll(mesh.triangles, -1, axis=1)]
@@ -47,14 +63,44 @@ def build_mesh(case: Case):
     return mesh
 
 
+def _gmsh_mesh(case: Case):
+    from .mesh import MeshError
+    from .mesh.gmsh_mesh import gmsh_mesh
+
+    m = case.mesh
+    wm = case.wavemaker
+    mesh = gmsh_mesh(case.domain.length, case.domain.height, m.size, bed_profile(case),
+                     size_surface=m.size_surface, surface_level=case.initial.depth,
+                     surface_band=m.surface_band,
+                     zone_length=wm.zone_length if wm is not None else None)
+    h_min = _shortest_edge(mesh)
+    if case.particles.spacing > h_min:
+        raise MeshError(f"particles.spacing = {case.particles.spacing} is coarser than the "
+                        f"smallest cell gmsh made for mesh.size = {m.size} (shortest edge "
+                        f"{h_min:.4g} m); use spacing ≤ {h_min:.4g} so every cell starts with "
+                        "particles")
+    return mesh
+
+
+def _shortest_edge(mesh) -> float:
+    e = mesh.nodes[mesh.triangles] - mesh.nodes[np.roll(mesh.triangles, -1, axis=1)]
+    return float(np.sqrt((e ** 2).sum(axis=2)).min())
+
+
+def still_depth_at_paddle(case: Case) -> float:
+    """initial.depth less the bed's height at x = 0 (initial.depth is the still-water level)."""
+    bed = bed_profile(case)
+    return case.initial.depth - (float(bed(0.0)) if bed is not None else 0.0)
+
+
 def build_motion(case: Case):
     """The paddle's motion law, or None for a closed basin."""
     if case.wavemaker is None:
         return None
     from .waves import make_motion
 
-    return make_motion(case.wavemaker.spec(), depth=case.initial.depth, g=case.fluid.gravity,
-                       t_end=case.time.end)
+    return make_motion(case.wavemaker.spec(), depth=still_depth_at_paddle(case),
+                       g=case.fluid.gravity, t_end=case.time.end)
 
 
 def build_model(case: Case, mesh=None) -> Model:
@@ -63,7 +109,7 @@ def build_model(case: Case, mesh=None) -> Model:
     L, H = case.domain.length, case.domain.height
     particles = seed_two_phase(mesh, L, H, case.particles.spacing,
                                lambda x: case.initial.eta0(x, L),
-                               case.fluid.rho_water, case.fluid.rho_air)
+                               case.fluid.rho_water, case.fluid.rho_air, bed=bed_profile(case))
     transfer = make_transfer(case.transfer.scheme, pic_fraction=case.transfer.pic_fraction,
                              rho_fallback=case.fluid.rho_air,
                              weighting=case.transfer.weighting)
@@ -80,6 +126,11 @@ def build_model(case: Case, mesh=None) -> Model:
                   pressure_refactor_every=case.solver.refactor_every,
                   volume_correction_time=case.solver.volume_correction_time)
     if motion is not None:
+        if case.wavemaker.zone_length is not None:
+            from .mesh.moving import PistonStretch
+
+            model.stretch = PistonStretch(mesh, zone_length=case.wavemaker.zone_length)
+        model.stretch.check_bed_flat(mesh.tag("bed") if "bed" in mesh.boundary_names else None)
         t = np.linspace(case.time.start, case.time.end, 20001)
         X = np.asarray(motion.position(t), dtype=float)
         model.stretch.check_range(float(X.min()), float(X.max()))

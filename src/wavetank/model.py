@@ -169,8 +169,12 @@ class Model:
         # 8. the mesh follows the piston
         if self.stretch is not None:
             # a uniform stretch scales every area by the same factor: the mass matrix's
-            # factorisation and the area-weighted vertex averages stay valid
+            # factorisation and the area-weighted vertex averages stay valid. A zone stretch
+            # (move_to returns None) scales the zone's cells only: when the paddle moved, the
+            # mass matrix is refactorised and the vertex weights rebuilt (the walls keep their
+            # normals: the piston stays vertical and the zone's bed and top are flat)
             X = float(self.wavemaker.position(self.time + dt))
+            X_before = self.stretch.X
             try:
                 scale = self.stretch.move_to(X)
             except MeshError as err:
@@ -178,7 +182,11 @@ class Model:
                                   f"t = {self.time + dt:.6g} s, paddle at X = {X:.6g} m: {err}"
                                   ) from None
             self.pressure_solver.refresh_geometry()
-            self.projector.refresh_geometry(area_scale=scale)
+            if scale is not None:
+                self.projector.refresh_geometry(area_scale=scale)
+            elif X != X_before:
+                self.projector.refresh_geometry()
+                self.averager.refresh_geometry(constraints=False)
             t0 = tm.add("move_mesh", t0)
         # 9. advection + relocation
         status = np.empty(parts.n, dtype=np.int64)

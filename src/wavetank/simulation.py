@@ -53,7 +53,11 @@ class Diagnostics:
     """Energy, volume and gauges sampled on a schedule; CSVs flushed at every sample.
 
     ``resume``: the ``state()`` of an earlier run's diagnostics (restart); its CSVs are reopened,
-    rows after the checkpoint dropped, and sampling continues in them."""
+    rows after the checkpoint dropped, and sampling continues in them.
+
+    With a ``[bed]`` the energy, gauges, profiles and surface volume are measured against the
+    bed, ``still_depth`` is the still-water level above y = 0, and a breaking detector
+    (``diagnostics.breaking``) samples the free surface with the energy."""
 
     ENERGY_COLUMNS = ["t", "kinetic", "potential", "total", "kinetic_J_per_m",
                       "potential_J_per_m", "water_volume_m2", "n_water", "n_air", "empty_cells",
@@ -69,14 +73,30 @@ class Diagnostics:
         self.gauge_half_width = case.gauges.width or 4.0 * case.particles.spacing
         self.rows_t, self.rows_e, self.rows_eta, self.rows_sv = [], [], [], []
         self.profiles: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        self.bed = case.bed.profile() if case.bed is not None else None
         if resume is None:
-            e = water_energy(model.particles, case.fluid.rho_water, case.fluid.gravity, L)
+            e = water_energy(model.particles, case.fluid.rho_water, case.fluid.gravity, L,
+                             bed=self.bed)
             self.volume0 = e["volume"]
             self.energy0 = e["kinetic"] + e["potential"]
             self.e0 = e["potential"] if e["potential"] > 0 else 1.0
         else:
             self.volume0, self.energy0, self.e0 = (resume[k] for k in ("volume0", "energy0", "e0"))
-        self.still_depth = self.volume0 / L
+        self.still_depth = (self.volume0 / L if self.bed is None
+                            else self.bed.still_level(self.volume0, 0.0, L))
+        self._gauge_bed = (None if self.bed is None else
+                           self.bed.kernel_mean(self.gauge_x, self.gauge_half_width, 0.0, L))
+        self.breaking = None
+        if self.bed is not None:
+            from .diagnostics.breaking import BreakingDetector
+
+            self.breaking = BreakingDetector(L, case.domain.height, case.particles.spacing,
+                                             self.bed, self.still_depth, cell_size=float(
+                                                 np.median(np.sqrt(2.0 * model.mesh.areas))))
+            if resume is not None and resume.get("breaking") is not None:
+                rows = np.asarray(resume["breaking"])
+                self.breaking.rows = [tuple(r) for r in rows.tolist()
+                                      if r[0] <= resume["until"]]
         gauge_cols = ["t"] + [f"eta_x{x:g}" for x in self.gauge_x]
         if resume is not None:
             until = resume["until"]
@@ -107,15 +127,20 @@ class Diagnostics:
     def sample(self, dt: float) -> float:
         """One row of each series; returns the water's energy (J/m) for the guard."""
         m, c = self.model, self.case
-        e = water_energy(m.particles, c.fluid.rho_water, c.fluid.gravity, c.domain.length)
+        e = water_energy(m.particles, c.fluid.rho_water, c.fluid.gravity, c.domain.length,
+                         bed=self.bed)
         eta = surface_elevation(m.particles, self.gauge_x, self.gauge_half_width,
-                                c.domain.length, self.still_depth)
+                                c.domain.length, self.still_depth, bed=self.bed,
+                                bed_mean=self._gauge_bed)
+        if self.breaking is not None:
+            self.breaking.sample(m.time, m.particles)
         ke, pe = e["kinetic"] / self.e0, e["potential"] / self.e0
         self.rows_t.append(m.time)
         self.rows_e.append((ke, pe, e["volume"]))
         self.rows_eta.append(eta)
         x0 = float(m.mesh.nodes[:, 0].min())
-        sv = surface_volume(m.particles, x0, c.domain.length, 2.0 * c.particles.spacing)
+        sv = surface_volume(m.particles, x0, c.domain.length, 2.0 * c.particles.spacing,
+                            bed=self.bed)
         self.rows_sv.append(sv)
         self.energy_csv.append([m.time, ke, pe, ke + pe, e["kinetic"], e["potential"],
                                 e["volume"], e["n_water"], m.particles.count(AIR),
@@ -129,7 +154,7 @@ class Diagnostics:
         x0 = float(m.mesh.nodes[:, 0].min())
         dx = c.output.profile_spacing or 2.0 * c.particles.spacing
         x, eta = surface_profile(m.particles, x0, c.domain.length, dx, self.gauge_half_width,
-                                 self.still_depth)
+                                 self.still_depth, bed=self.bed)
         t = round(m.time, 9)
         with CsvSeries(out / f"profile_t{t:g}.csv", ["x", "eta"],
                        header={"t": f"{m.time:.6g}", "eta": "m above still water"}) as f:
@@ -142,6 +167,20 @@ class Diagnostics:
         self.energy_csv.close()
         self.gauges_csv.close()
 
+    def breaking_summary(self) -> dict:
+        """Breaking time, position and depth, S0 and the breaker types (cases with a bed;
+        ``diagnostics.breaking``); {} without a bed."""
+        if self.breaking is None:
+            return {}
+        from .diagnostics.breaking import breaking_metrics
+
+        c = self.case
+        wm = c.wavemaker
+        H = wm.height if wm is not None and wm.motion == "solitary" else 0.0
+        d = c.initial.depth             # the still-water level the case sets
+        return breaking_metrics(self.breaking.array(), self.bed, d, H,
+                                d - float(self.bed(0.0)))
+
     def arrays(self):
         t = np.array(self.rows_t)
         e = np.array(self.rows_e).reshape(-1, 3)
@@ -151,6 +190,8 @@ class Diagnostics:
     def state(self) -> tuple[dict[str, np.ndarray], dict]:
         t, e, eta = self.arrays()
         arrays = {"diag_t": t, "diag_e": e, "diag_eta": eta, "diag_sv": np.array(self.rows_sv)}
+        if self.breaking is not None:
+            arrays["diag_breaking"] = self.breaking.array()
         times = sorted(self.profiles)
         for i, tp in enumerate(times):
             arrays[f"profile{i}_x"], arrays[f"profile{i}_eta"] = self.profiles[tp]
@@ -163,6 +204,7 @@ class Diagnostics:
         return {"volume0": meta["volume0"], "energy0": meta["energy0"], "e0": meta["e0"],
                 "until": until, "t": arrays["diag_t"].tolist(), "e": arrays["diag_e"],
                 "eta": arrays["diag_eta"], "sv": arrays["diag_sv"],
+                "breaking": arrays.get("diag_breaking"),
                 "profiles": {float(tp): (arrays[f"profile{i}_x"], arrays[f"profile{i}_eta"])
                              for i, tp in enumerate(meta["profile_times"])}}
 
@@ -472,6 +514,7 @@ class Simulation:
         s["particles_removed"] = {names[k]: v for k, v in model.removed.items()}
         if model.wavemaker is not None:
             s["wavemaker"] = model.wavemaker.report()
+        s.update(diag.breaking_summary())        # cases with a [bed]; {} otherwise
         if case.wavemaker is not None and case.wavemaker.motion == "solitary":
             s.update(solitary_metrics(case, model, diag))
         if case.initial.surface == "cosine":

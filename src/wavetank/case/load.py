@@ -199,16 +199,18 @@ def load_case(path: str | Path | None = None, overrides: Iterable[str] = ()) -> 
 
 
 # (table, key, what the file is) of the case entries that name a file
-_FILE_KEYS = (("mesh", "file", "mesh file"), ("wavemaker", "file", "paddle record file"))
+_FILE_KEYS = (("mesh", "file", "mesh file"), ("wavemaker", "file", "paddle record file"),
+              ("bed", "file", "bed profile file"))
 
 
 def _resolve_files(data: dict, base: Path | None) -> None:
     """Turn the file paths of the case into absolute paths: a relative path is looked up in
     the case file's folder first, then in the working directory. A file found in neither is
     a CaseError naming the key, the value and the places looked in. (Only where the case
-    reads the file: mesh.kind = 'file', wavemaker.motion = 'csv'.)"""
+    reads the file: mesh.kind = 'file', wavemaker.motion = 'csv'; bed.file always.)"""
     used = {"mesh": lambda t: t.get("kind") == "file",
-            "wavemaker": lambda t: t.get("motion") == "csv"}
+            "wavemaker": lambda t: t.get("motion") == "csv",
+            "bed": lambda t: True}
     for table, key, what in _FILE_KEYS:
         node = data.get(table)
         if not isinstance(node, dict) or not isinstance(node.get(key), str) or not node[key]:

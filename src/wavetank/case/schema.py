@@ -9,7 +9,9 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+import numpy as np
+
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 
 class _Table(BaseModel):
@@ -17,7 +19,8 @@ class _Table(BaseModel):
 
 
 class Domain(_Table):
-    """Rectangular flume Ω = [0, length] × [0, height] (m)."""
+    """Rectangular flume [0, length] × [0, height] (m); the water and air fill it above the bed
+    (``[bed]``, flat at y = 0 by default)."""
 
     length: float = Field(gt=0, description="flume length (m)")
     height: float = Field(gt=0, description="flume height, bed to top (m)")
@@ -28,16 +31,50 @@ class Mesh(_Table):
     ``file``: triangles read from ``file`` (gmsh .msh or any format meshio reads; a relative
     path is read from the case file's folder, else the working directory); boundary edges are
     tagged by physical line groups bed/left/right/top, else by geometry (``wavetank.mesh.read``).
+    ``gmsh``: an unstructured, boundary-fitted triangle mesh of the domain above the bed built
+    by gmsh (``wavetank.mesh.gmsh_mesh``) with cells of edge ``size``, optionally ``size_surface``
+    within ``surface_band`` of the still-water line.
     """
 
-    kind: Literal["structured", "file"] = "structured"
+    kind: Literal["structured", "file", "gmsh"] = "structured"
     nx: int | None = Field(None, gt=0, le=100_000, description="cells along x (structured)")
     ny: int | None = Field(None, gt=0, le=100_000, description="cells along y (structured)")
     diagonal: Literal["right", "left", "alternate"] = "right"
     file: str | None = Field(None, min_length=1, description="mesh file for kind = 'file'")
+    size: float | None = Field(None, gt=0, description="gmsh: target cell size, the "
+                               "triangles' edge length (m)")
+    size_surface: float | None = Field(None, gt=0, description="gmsh: cell size near the "
+                                       "still-water line (m); default: mesh.size")
+    surface_band: float | None = Field(None, gt=0, description="gmsh: half-height (m) of the "
+                                       "band about the still-water line meshed at "
+                                       "size_surface (the size grades back to mesh.size over "
+                                       "another band); default 0.25 × domain.height")
 
     @model_validator(mode="after")
     def _needs(self) -> "Mesh":
+        gmsh_keys = [k for k in ("size", "size_surface", "surface_band")
+                     if getattr(self, k) is not None]
+        if self.kind != "gmsh" and gmsh_keys:
+            k = gmsh_keys[0]
+            raise ValueError(f"mesh.{k} = {getattr(self, k)!r} is only used with mesh.kind = "
+                             f"'gmsh'; set mesh.kind = \"gmsh\" or remove mesh.{k}")
+        if self.kind == "gmsh":
+            if self.size is None:
+                raise ValueError("missing required key 'mesh.size': mesh.kind = 'gmsh' needs "
+                                 "mesh.size = the target cell size in m (e.g. 0.03)")
+            for k in ("nx", "ny", "file"):
+                if getattr(self, k) is not None:
+                    raise ValueError(f"mesh.{k} = {getattr(self, k)!r} does not apply to "
+                                     "mesh.kind = 'gmsh' (mesh.size sets the cells); remove it")
+            if self.size_surface is not None and self.size_surface > self.size:
+                raise ValueError(f"mesh.size_surface = {self.size_surface} is coarser than "
+                                 f"mesh.size = {self.size}; the band at the surface is meant "
+                                 "to be finer: use size_surface ≤ size")
+            if self.surface_band is not None and self.size_surface is None:
+                raise ValueError(f"mesh.surface_band = {self.surface_band} needs "
+                                 "mesh.size_surface (the cell size in the band); add it or "
+                                 "remove mesh.surface_band")
+            return self
         if self.kind == "structured":
             missing = [k for k in ("nx", "ny") if getattr(self, k) is None]
             if missing:
@@ -129,6 +166,9 @@ class Wavemaker(_Table):
     """
 
     kind: Literal["piston"] = "piston"
+    zone_length: float | None = Field(None, gt=0, description="length (m) of the zone in front "
+                                      "of the piston whose mesh moves with it (the rest stays "
+                                      "put); its bed must be flat; default: the whole flume")
     motion: Literal["solitary", "sinusoid", "csv"]
     height: float | None = Field(None, gt=0, description="solitary wave height H (m)")
     theory: Literal["first_order", "grimshaw"] = "first_order"
@@ -154,6 +194,102 @@ class Wavemaker(_Table):
             return {"kind": "sinusoid", "amplitude": self.amplitude, "period": self.period,
                     "ramp": self.ramp}
         return {"kind": "csv", "file": self.file}
+
+
+class Bed(_Table):
+    """Bathymetry: the bed z_b(x) as a polyline from x = 0 to x = domain.length (slopes, bars,
+    steps, plateaus), given as ``points = [[x, z], ...]`` or as ``file = "bed.csv"`` (rows
+    ``x, z``; a header line and ``#`` comments are skipped; a relative path is read from the
+    case file's folder, else the working directory). x must increase strictly along the bed (a
+    profile that turns back crosses itself; make a step two points a little apart). Without a
+    ``[bed]`` table the bed is flat at y = 0.
+
+    With a bed, ``initial.depth`` is the still-water LEVEL, measured from y = 0 (the domain's
+    floor), not a depth: the still-water depth at x is initial.depth − z_b(x). The bed must stay
+    under the still water (0 ≤ z < initial.depth). A bed that is not flat at z = 0 needs
+    ``mesh.kind = "gmsh"`` (or a ``file`` mesh that follows it); with a wavemaker the piston's
+    moving zone (``wavemaker.zone_length``) must lie over a flat stretch of bed.
+    """
+
+    points: list[list[float]] | None = Field(None, description="[[x, z], ...] (m)")
+    file: str | None = Field(None, min_length=1, description="CSV of x, z rows (m)")
+    _xz = PrivateAttr(default=None)
+
+    @model_validator(mode="after")
+    def _read(self) -> "Bed":
+        if (self.points is None) == (self.file is None):
+            both = "both are given" if self.points is not None else "neither is given"
+            raise ValueError(f"[bed] needs one of bed.points = [[x, z], ...] or bed.file = "
+                             f"\"bed.csv\" ({both}); give exactly one, or drop [bed] for a "
+                             "flat bed at y = 0")
+        if self.file is not None:
+            xz = _read_bed_csv(self.file)
+            name = f"bed.file = '{self.file}' row"
+        else:
+            for i, pt in enumerate(self.points):
+                if len(pt) != 2:
+                    raise ValueError(f"bed.points[{i}] = {pt} is not an [x, z] pair; write "
+                                     "each point as [x, z] in m")
+            xz = np.array(self.points, dtype=float).reshape(-1, 2)
+            name = "bed.points"
+        if xz.shape[0] < 2:
+            raise ValueError(f"{name.split(' row')[0]} has {xz.shape[0]} point(s): a bed "
+                             "needs at least 2, from [0, z0] to [domain.length, z1]")
+        for i in range(1, xz.shape[0]):
+            if not xz[i, 0] > xz[i - 1, 0]:
+                raise ValueError(f"{name}[{i}] = {xz[i].tolist()}: x does not increase (the "
+                                 f"point before has x = {xz[i - 1, 0]:g}); list the bed from "
+                                 "x = 0 to domain.length with x increasing: a bed that turns "
+                                 "back crosses itself (make a step two points a little apart)")
+        self._xz = xz
+        return self
+
+    @property
+    def xz(self):
+        """(n, 2) array of the points."""
+        return self._xz
+
+    def profile(self):
+        """The bed as a :class:`wavetank.mesh.bed.BedProfile`."""
+        from ..mesh.bed import BedProfile
+
+        return BedProfile(self._xz[:, 0], self._xz[:, 1])
+
+
+def _read_bed_csv(path: str):
+    """(n, 2) x, z rows of a CSV file; a non-numeric first row is a header."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            lines = f.read().splitlines()
+    except OSError as err:
+        raise ValueError(f"bed.file = '{path}' cannot be read ({err.strerror or err}); check "
+                         "the path (a relative path is read from the case file's folder, then "
+                         "the working directory)") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"bed.file = '{path}' is not a text file; give a CSV of x, z rows") \
+            from None
+    rows, seen = [], False
+    for k, line in enumerate(lines, start=1):
+        text = line.split("#", 1)[0].strip()
+        if not text:
+            continue
+        first, seen = not seen, True
+        parts = [t.strip() for t in text.replace(";", ",").replace("\t", ",").split(",")
+                 if t.strip()]
+        if len(parts) == 1 and " " in parts[0]:
+            parts = parts[0].split()
+        try:
+            vals = [float(t) for t in parts]
+        except ValueError:
+            if first:
+                continue                                # a header line
+            raise ValueError(f"bed.file = '{path}' line {k}: {line.strip()!r} is not two "
+                             "numbers x, z") from None
+        if len(vals) != 2 or not all(math.isfinite(v) for v in vals):
+            raise ValueError(f"bed.file = '{path}' line {k}: {line.strip()!r} is not two "
+                             "finite numbers x, z")
+        rows.append(vals)
+    return np.array(rows, dtype=float).reshape(-1, 2)
 
 
 class Reseed(_Table):
@@ -264,6 +400,7 @@ class Case(_Table):
     solver: Solver = Solver()
     boundaries: Boundaries = Boundaries()
     wavemaker: Wavemaker | None = None
+    bed: Bed | None = None
     reseed: Reseed = Reseed()
     time: Time
     gauges: Gauges = Gauges()
@@ -329,6 +466,105 @@ class Case(_Table):
             raise ValueError(f"time.dt = {self.time.dt} is longer than the run "
                              f"({self.time.end - self.time.start} s); use a smaller time.dt or "
                              "a later time.end")
+        return self
+
+    @model_validator(mode="after")
+    def _check_bed_and_mesh(self) -> "Case":
+        """The bed against the domain, the water and the mesh; the gmsh mesh's size; the
+        piston's moving zone over a flat bed."""
+        L, H = self.domain.length, self.domain.height
+        d = self.initial.depth
+        tol = 1e-9 * max(L, H)
+        bed = self.bed
+        if bed is not None:
+            xz = bed.xz
+            src = "bed.points" if bed.points is not None else f"bed.file = '{bed.file}' row"
+            for i, (x, z) in enumerate(xz.tolist()):
+                if not (-tol <= x <= L + tol):
+                    raise ValueError(f"{src}[{i}] = [{x:g}, {z:g}] leaves the domain: x is "
+                                     f"outside [0, domain.length = {L:g}]; keep the bed within "
+                                     "the flume")
+                if z < -tol:
+                    raise ValueError(f"{src}[{i}] = [{x:g}, {z:g}] leaves the domain: z is "
+                                     "below its floor y = 0; shift the bed up (z ≥ 0)")
+                if z >= H:
+                    raise ValueError(f"{src}[{i}] = [{x:g}, {z:g}] is at or above the top of "
+                                     f"the domain (domain.height = {H:g}); lower the bed")
+                if z >= d:
+                    raise ValueError(f"{src}[{i}] = [{x:g}, {z:g}] lies above the still water "
+                                     f"(initial.depth = {d:g} is the still-water level from "
+                                     "y = 0 when there is a bed): a dry bed is not supported; "
+                                     f"keep z < {d:g} or raise initial.depth")
+            if abs(xz[0, 0]) > tol or abs(xz[-1, 0] - L) > tol:
+                i, x = (0, xz[0, 0]) if abs(xz[0, 0]) > tol else (len(xz) - 1, xz[-1, 0])
+                raise ValueError(f"{src}[{i}] has x = {x:g}: the bed must run from x = 0 (the "
+                                 f"paddle's wall) to x = domain.length = {L:g} (the far wall); "
+                                 "start and end it there")
+            prof = bed.profile()
+            if self.initial.surface == "cosine":
+                xs = np.union1d(np.linspace(0.0, L, 2001), prof.x)
+                gap = self.initial.eta0(xs, L) - prof(xs)
+                if gap.min() <= 0.0:
+                    x = float(xs[int(np.argmin(gap))])
+                    raise ValueError(f"initial.amplitude = {self.initial.amplitude}: the "
+                                     f"surface's trough reaches the bed near x = {x:g} m; use a "
+                                     "smaller amplitude or a lower bed")
+            if self.mesh.kind == "structured" and not (prof.is_flat and prof.z[0] == 0.0):
+                raise ValueError("a [bed] that is not flat at z = 0 needs a mesh that follows "
+                                 "it: set mesh.kind = \"gmsh\" with mesh.size (or \"file\" "
+                                 "with a mesh of the domain above the bed)")
+        if self.mesh.kind == "gmsh":
+            h = self.mesh.size
+            if h > 0.5 * min(L, H):
+                raise ValueError(f"mesh.size = {h} is more than half the domain "
+                                 f"({L:g} × {H:g} m); use a smaller cell size")
+            area = L * H - (bed.profile().integral(0.0, L) if bed is not None else 0.0)
+            hs = self.mesh.size_surface or h
+            n_est = area / (0.433 * hs * hs)
+            if n_est > 5e6:
+                raise ValueError(f"mesh.size = {h} (size_surface {hs}) would make about "
+                                 f"{n_est:.2g} cells; use a larger size (at most about 5e6 "
+                                 "cells)")
+            if self.particles.spacing > hs:
+                raise ValueError(f"particles.spacing = {self.particles.spacing} is coarser than "
+                                 f"the cells (mesh.size{'_surface' if self.mesh.size_surface else ''}"
+                                 f" = {hs}); use spacing ≤ {hs / 4:g} for about 16 or more "
+                                 "particles per cell")
+        wm = self.wavemaker
+        if wm is not None:
+            Lz = wm.zone_length
+            if Lz is not None and Lz > L + tol:
+                raise ValueError(f"wavemaker.zone_length = {Lz:g} is longer than the flume "
+                                 f"(domain.length = {L:g}); use zone_length ≤ {L:g}, or leave "
+                                 "it out to stretch the whole flume")
+            if bed is not None:
+                prof = bed.profile()
+                z0 = float(prof.z[0])
+                k = 0
+                while k + 1 < prof.x.size and prof.z[k + 1] == z0:
+                    k += 1
+                flat_to = float(prof.x[k])          # the bed is flat on [0, flat_to]
+                reach = L if Lz is None else Lz
+                lo, hi = prof.range_on(0.0, reach)
+                if hi - lo > tol:
+                    if Lz is None:
+                        raise ValueError("the piston's moving mesh stretches the whole flume "
+                                         "(no wavemaker.zone_length), which would move the bed; "
+                                         "set wavemaker.zone_length to at most "
+                                         f"{flat_to:g} m (the bed is flat from x = 0 to there)")
+                    raise ValueError(f"wavemaker.zone_length = {Lz:g} reaches over the bed's rise "
+                                     f"(z from {lo:g} to {hi:g} m on [0, {Lz:g}]): the zone in "
+                                     "front of the piston moves with it and its bed must be "
+                                     f"flat; use zone_length ≤ {flat_to:g}")
+                if wm.motion == "solitary" and wm.height is not None and z0 > 0.0:
+                    from ..waves.solitary import MAX_RELATIVE_HEIGHT
+
+                    dp = d - z0
+                    if wm.height > MAX_RELATIVE_HEIGHT * dp:
+                        raise ValueError(f"wavemaker.height = {wm.height} is "
+                                         f"{wm.height / dp:.3g} × the still-water depth at the "
+                                         f"paddle ({dp:g} m = initial.depth − bed z at x = 0); "
+                                         f"use wavemaker.height ≤ {MAX_RELATIVE_HEIGHT * dp:.4g}")
         return self
 
     # ---- derived numbers -------------------------------------------------------------------

@@ -4,6 +4,11 @@
 hat kernel W(s) = (1 − |s|/h)/h of half-width h, η + d = Σ_water A_p W(x_p − x_g) / ∫_Ω W. The
 division by the part of the kernel inside the flume keeps gauges on the walls unbiased. A
 particle crossing the kernel's edge changes η smoothly, so the gauge has no counting noise.
+
+Over a bed z_b(x) (``bed``, a :class:`wavetank.mesh.bed.BedProfile`) the column holds water
+from the bed up: η = column height + z̄_b(x_g) − still level, with z̄_b the bed's mean under
+the same kernel and the still level measured from y = 0 (for a flat bed at 0 it is the still
+depth, and nothing changes).
 """
 from __future__ import annotations
 
@@ -42,13 +47,19 @@ def _hat_integral(s, h):
 
 
 def surface_elevation(particles, x_gauges, half_width: float, length: float,
-                      still_depth: float) -> np.ndarray:
-    """η at each gauge (m above still water)."""
+                      still_depth: float, bed=None, bed_mean=None) -> np.ndarray:
+    """η at each gauge (m above still water). With a ``bed``, ``still_depth`` is the still
+    level above y = 0; ``bed_mean`` may pass the kernel means of the bed at the gauges (they
+    depend on the gauges only)."""
     xg = np.asarray(x_gauges, dtype=np.float64)
     if xg.size == 0:
         return np.zeros(0)
-    return _column_heights(particles.pos, particles.phase, particles.area, xg, half_width,
-                           length) - still_depth
+    col = _column_heights(particles.pos, particles.phase, particles.area, xg, half_width, length)
+    if bed is None:
+        return col - still_depth
+    if bed_mean is None:
+        bed_mean = bed.kernel_mean(xg, half_width, 0.0, length)
+    return col + bed_mean - still_depth
 
 
 @jit
@@ -72,9 +83,10 @@ def _profile(pos, phase, area, x0, dx, n, h):
 
 
 def surface_profile(particles, x_start: float, x_end: float, spacing: float,
-                    half_width: float, still_depth: float):
+                    half_width: float, still_depth: float, bed=None):
     """η(x) on a uniform grid from ``x_start`` to ``x_end`` (the same hat kernel as the gauges,
-    normalised by its part inside [x_start, x_end]). Returns (x, η)."""
+    normalised by its part inside [x_start, x_end]). Returns (x, η). With a ``bed``,
+    ``still_depth`` is the still level above y = 0."""
     n = int(np.floor((x_end - x_start) / spacing)) + 1
     x = x_start + spacing * np.arange(n)
     col = _profile(particles.pos, particles.phase, particles.area, x_start, spacing, n,
@@ -82,7 +94,9 @@ def surface_profile(particles, x_start: float, x_end: float, spacing: float,
     lo = np.maximum(x_start, x - half_width) - x
     hi = np.minimum(x_end, x + half_width) - x
     w = _hat_cdf(hi, half_width) - _hat_cdf(lo, half_width)
-    return x, col / w - still_depth
+    if bed is None:
+        return x, col / w - still_depth
+    return x, col / w + bed.kernel_mean(x, half_width, x_start, x_end) - still_depth
 
 
 def _hat_cdf(s, h):
@@ -103,12 +117,18 @@ def _column_tops(pos, phase, x0, width, n):
     return top
 
 
-def surface_volume(particles, x_start: float, x_end: float, width: float) -> float:
-    """Water area under the free surface (m² per m width, flat bed at y = 0) from the highest
-    water particle in columns of ``width``: unlike the particle count (n A_p), it falls when the
-    water's particles crowd together, so it measures the volume the water really fills."""
+def surface_volume(particles, x_start: float, x_end: float, width: float, bed=None) -> float:
+    """Water area under the free surface (m² per m width, flat bed at y = 0, else above
+    ``bed``) from the highest water particle in columns of ``width``: unlike the particle count
+    (n A_p), it falls when the water's particles crowd together, so it measures the volume the
+    water really fills. (Under an overturning jet it counts the trapped air as water.)"""
     n = max(1, int(np.floor((x_end - x_start) / width)))
     w = (x_end - x_start) / n
     top = _column_tops(particles.pos, particles.phase, x_start, w, n)
-    top = np.where(np.isfinite(top), top, 0.0)
-    return float(top.sum() * w)
+    if bed is None:
+        top = np.where(np.isfinite(top), top, 0.0)
+        return float(top.sum() * w)
+    edges = x_start + w * np.arange(n + 1)
+    zb = bed.integral(edges[:-1], edges[1:]) / w          # the bed's mean in each column
+    top = np.where(np.isfinite(top), np.maximum(top, zb), zb)
+    return float(np.sum(top - zb) * w)

@@ -1,10 +1,15 @@
-"""The piston's moving mesh: node x stretched linearly between the paddle X(t) and the far wall,
+"""The piston's moving mesh: node x stretched linearly between the paddle X(t) and a fixed line,
+y unchanged, connectivity fixed, so no cell empties.
 
-    x = X + x_ref (L − X) / L,      y unchanged,
+* Whole flume (the default): x = X + x_ref (L − X) / L. Every cell is an affine image of its
+  reference shape and every area scales by the same factor (L − X)/L.
+* A zone of length Lz in front of the piston (``zone_length``): x = X + x_ref (Lz − X) / Lz for
+  x_ref < Lz, nodes beyond stay put (a bar or slope further on does not move). Cells inside the
+  zone scale by (Lz − X)/Lz, cells beyond by 1; a cell that straddles x = Lz (none on a gmsh
+  mesh, which has a mesh line there) is distorted. The zone's bed must be flat
+  (:meth:`PistonStretch.check_bed_flat`), else the bed itself would move.
 
-so connectivity is fixed, no cell empties, and every cell is an affine image of its reference
-shape (areas scale by (L − X)/L). ``check_range`` refuses, before a run, a stroke that would
-fold the mesh."""
+``check_range`` refuses, before a run, a stroke that would fold or crush the mesh."""
 from __future__ import annotations
 
 import numpy as np
@@ -13,33 +18,89 @@ from .triangle_mesh import MeshError, TriangleMesh
 
 
 class PistonStretch:
-    def __init__(self, mesh: TriangleMesh, far_wall_x: float | None = None):
+    def __init__(self, mesh: TriangleMesh, far_wall_x: float | None = None,
+                 zone_length: float | None = None):
         self.mesh = mesh
         self.ref = mesh.nodes.copy()
         self.x0 = float(self.ref[:, 0].min())
         self.L = float(far_wall_x if far_wall_x is not None else self.ref[:, 0].max())
+        self.X = 0.0
+        span = self.L - self.x0
+        self.zone: float | None = None
+        if zone_length is not None and float(zone_length) < span * (1.0 - 1e-12):
+            self.zone = float(zone_length)
+            self._moving = np.flatnonzero(self.ref[:, 0] - self.x0 < self.zone)
+
+    @property
+    def uniform(self) -> bool:
+        """True when the whole flume stretches (every area scales by one factor)."""
+        return self.zone is None
+
+    @property
+    def span(self) -> float:
+        """Length of the stretched part: the zone, or the whole flume."""
+        return self.zone if self.zone is not None else self.L - self.x0
 
     def nodes_at(self, X: float) -> np.ndarray:
-        xr = self.ref[:, 0] - self.x0
-        span = self.L - self.x0
         out = self.ref.copy()
-        out[:, 0] = self.x0 + X + xr * (span - X) / span
+        if self.zone is None:
+            xr = self.ref[:, 0] - self.x0
+            span = self.L - self.x0
+            out[:, 0] = self.x0 + X + xr * (span - X) / span
+            return out
+        idx = self._moving
+        xr = self.ref[idx, 0] - self.x0
+        out[idx, 0] = self.x0 + X + xr * (self.zone - X) / self.zone
         return out
 
-    def move_to(self, X: float) -> float:
-        """Move the mesh; returns the factor by which every cell's area changed."""
-        span = self.L - self.x0
-        before = span - (float(self.mesh.nodes[:, 0].min()) - self.x0)
-        self.mesh.moved(self.nodes_at(X))
-        return (span - X) / before
+    def move_to(self, X: float) -> float | None:
+        """Move the mesh to the paddle position X. Whole flume: returns the factor by which
+        every cell's area changed. Zone: returns None (the zone's cells scaled, the others did
+        not: geometry-dependent operators must be rebuilt when X changed)."""
+        if self.zone is None:
+            span = self.L - self.x0
+            before = span - (float(self.mesh.nodes[:, 0].min()) - self.x0)
+            self.mesh.moved(self.nodes_at(X))
+            self.X = float(X)
+            return (span - X) / before
+        if X != self.X:
+            self.mesh.moved(self.nodes_at(X))
+            self.X = float(X)
+        return None
+
+    def check_bed_flat(self, bed_tag: int | None, tol: float | None = None) -> None:
+        """Raise MeshError if bed-tagged boundary nodes in the moving part are not all at one
+        height (moving them in x would move the bed)."""
+        if bed_tag is None:
+            return
+        m = self.mesh
+        nodes = np.unique(m.boundary_edges[m.boundary_edge_tags == bed_tag])
+        if self.zone is not None:
+            nodes = nodes[self.ref[nodes, 0] - self.x0 < self.zone]
+        if nodes.size == 0:
+            return
+        y = self.ref[nodes, 1]
+        tol = tol if tol is not None else 1e-9 * max(self.L - self.x0, 1.0)
+        if float(y.max() - y.min()) > tol:
+            i = int(nodes[np.argmax(np.abs(y - y[np.argmin(self.ref[nodes, 0])]))])
+            where = ("the whole flume stretches with the piston"
+                     if self.zone is None else f"the zone x < {self.zone:g} m moves with it")
+            raise MeshError(f"the bed is not flat where the mesh moves with the piston ({where}): "
+                            f"bed node {i} at {self.ref[i].round(6).tolist()}, bed heights "
+                            f"{y.min():.4g} to {y.max():.4g} m; set wavemaker.zone_length to "
+                            "end before the bed rises")
 
     def check_range(self, X_min: float, X_max: float) -> None:
         """Raise MeshError if the paddle positions X_min..X_max would fold or crush the mesh."""
-        span = self.L - self.x0
+        span = self.span
         if X_max >= 0.95 * span:
-            raise MeshError(f"the piston reaches X = {X_max:.4g} m, within 5% of the far wall "
-                            f"(flume length {span:g} m): cells would be crushed; use a longer "
-                            "flume (domain.length) or a shorter stroke ([wavemaker] motion)")
+            what = (f"the moving zone (wavemaker.zone_length = {span:g} m)" if self.zone
+                    is not None else f"the far wall (flume length {span:g} m)")
+            fix = ("a longer wavemaker.zone_length" if self.zone is not None
+                   else "a longer flume (domain.length)")
+            raise MeshError(f"the piston reaches X = {X_max:.4g} m, within 5% of the end of "
+                            f"{what}: cells would be crushed; use {fix} or a shorter stroke "
+                            "([wavemaker] motion)")
         for X in (X_min, X_max):
             nodes = self.nodes_at(X)
             p = nodes[self.mesh.triangles]

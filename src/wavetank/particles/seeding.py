@@ -1,4 +1,10 @@
-"""Seeding: a lattice of spacing Δx_p over the domain, water below η0(x) and air above."""
+"""Seeding: a lattice of spacing Δx_p over the domain, water below η0(x) and air above.
+
+With a bed z_b(x) (``bed``: a callable, e.g. :class:`wavetank.mesh.bed.BedProfile`), lattice
+points on or below the bed are dropped, so every particle lies in the fluid domain of a
+boundary-fitted mesh and each still stands for one lattice cell of area Δx_p² (the particles'
+common area A_p, which the mass, volume and energy diagnostics rely on). η0 is then the
+surface's height above y = 0 (the still-water level), not above the bed."""
 from __future__ import annotations
 
 import numpy as np
@@ -34,9 +40,13 @@ def initial_cells(mesh, pos: np.ndarray) -> np.ndarray:
 
 
 def seed_two_phase(mesh, length: float, height: float, spacing: float, eta0,
-                   rho_water: float, rho_air: float) -> Particles:
-    """eta0: callable x → surface height above the bed."""
+                   rho_water: float, rho_air: float, bed=None) -> Particles:
+    """eta0: callable x → surface height above y = 0 (above the bed when the bed is flat at
+    0); bed: None (flat at y = 0) or a callable x → bed height, points at or below it dropped."""
     pos, area = lattice_positions(length, height, spacing)
+    if bed is not None:
+        zb = bed(pos[:, 0])
+        pos = np.ascontiguousarray(pos[pos[:, 1] > zb + 1e-9 * height])
     water = pos[:, 1] < eta0(pos[:, 0])
     phase = np.where(water, WATER, AIR).astype(np.int8)
     rho = np.where(water, rho_water, rho_air).astype(np.float64)
