@@ -124,7 +124,8 @@ def build_model(case: Case, mesh=None) -> Model:
                   pressure_reference=case.boundaries.pressure_reference, wavemaker=motion,
                   reseed=reseed, rho_air=case.fluid.rho_air,
                   pressure_refactor_every=case.solver.refactor_every,
-                  volume_correction_time=case.solver.volume_correction_time)
+                  volume_correction_time=case.solver.volume_correction_time,
+                  damping=_damping(case))
     if motion is not None:
         if case.wavemaker.zone_length is not None:
             from .mesh.moving import PistonStretch
@@ -140,3 +141,14 @@ def build_model(case: Case, mesh=None) -> Model:
                              "the flume is seeded with the paddle at X = 0: shift the motion")
     model.time = case.time.start
     return model
+
+
+def _damping(case: Case):
+    """(x_start, x_end, σ_max) of the absorption zone, or None."""
+    a = case.absorption
+    if a.length <= 0.0:
+        return None
+    L = case.domain.length
+    smax = a.strength if a.strength is not None else \
+        10.0 * (case.fluid.gravity * case.initial.depth) ** 0.5 / a.length
+    return (L - a.length, L, smax)

@@ -66,7 +66,7 @@ class Model:
                  transfer, project_gradient: bool, open_boundaries: tuple[str, ...] = (),
                  pressure_reference=None, wavemaker=None, piston_tag: str = "left",
                  reseed=None, rho_air: float = 1.0, pressure_refactor_every: int = 1,
-                 volume_correction_time: float = 0.0):
+                 volume_correction_time: float = 0.0, damping=None):
         self.mesh = mesh
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
@@ -94,6 +94,7 @@ class Model:
             self._piston_edges = np.flatnonzero(mesh.boundary_edge_tags == self.piston_tag)
         self.reseed = reseed            # None or (n_min, n_max, rng)
         self.volume_correction_time = float(volume_correction_time)
+        self.damping = damping           # None or (x_start, x_end, σ_max): the far-end zone
         self.rho_air = float(rho_air)
         self.created = {WATER: 0, AIR: 0}     # particles added / removed, per phase
         self.removed = {WATER: 0, AIR: 0}
@@ -118,6 +119,14 @@ class Model:
         hn = n @ self.wall_velocity[self.piston_tag]
         return np.bincount(e.ravel(), weights=np.repeat(0.5 * hn * length, 2),
                            minlength=m.n_nodes)
+
+    def damping_rate(self) -> np.ndarray | None:
+        """σ per cell (1/s) of the absorption zone: σ_max ((x_c − x_0)/(x_1 − x_0))² in it."""
+        if self.damping is None:
+            return None
+        x0, x1, smax = self.damping
+        xi = np.clip((self.mesh.centroids[:, 0] - x0) / (x1 - x0), 0.0, 1.0)
+        return smax * xi * xi
 
     def volume_source(self, f) -> np.ndarray | None:
         """Target divergence that undoes particle crowding (solver.volume_correction_time τ):
@@ -147,8 +156,11 @@ class Model:
         self.set_wall_velocity(self.time)
         vu_old = self.averager(f.u, self.wall_velocity)
         self.set_wall_velocity(self.time + dt)
-        # 3. intermediate velocity (Eq. 7)
+        # 3. intermediate velocity (Eq. 7), damped in the absorption zone (implicitly)
         ustar = f.u + dt * self.gravity
+        sigma = self.damping_rate()
+        if sigma is not None:
+            ustar /= (1.0 + dt * sigma)[:, None]
         # 4. pressure (Eq. 8); h·n = 0 on fixed walls, the paddle's velocity on the piston
         p = self.pressure_solver.solve(f.rho, ustar, dt, self.piston_flux(), p0=self.last.pressure,
                                        source=self.volume_source(f))

@@ -26,6 +26,7 @@ from .diagnostics import analysis
 from .diagnostics.energy import water_energy
 from .diagnostics.gauges import surface_elevation, surface_profile, surface_volume
 from .model import BlowUpError, Model
+from .diagnostics.probes import Probes
 from .guard import Guard
 from .output.checkpoint import (CheckpointError, latest_checkpoint, list_checkpoints,
                                 read_checkpoint, write_checkpoint)
@@ -291,6 +292,8 @@ class Simulation:
             raise OSError(f"output folder '{out}' cannot be written ({err.strerror}); "
                           "choose another with --out") from None
         atomic_write_text(out / "case.toml", case_to_toml(case))
+        if self._ckpt is None and hasattr(model.wavemaker, "signal"):
+            _write_paddle_signal(model.wavemaker, out, self.dt)
         ckpt_dir = out / "checkpoints"
         clock = EventClock(tm.start, tm.end, self.tol)
         clock.every("sample", case.output.interval)
@@ -327,6 +330,19 @@ class Simulation:
             n_water0 = model.particles.count(WATER)
             diag.sample(self.dt)
         guard = Guard(case, model, diag.energy0)
+        probes, probes_csv = None, None
+        if case.probes.points or case.probes.wall_force:
+            probes = Probes(model.mesh, case.probes.points,
+                            wall="right" if case.probes.wall_force else None)
+            if self._ckpt is not None and (out / "probes.csv").exists():
+                probes_csv = CsvSeries.resume(out / "probes.csv", ["t"] + probes.columns(),
+                                              model.time + 0.25 * sim_state["dt_prev"])
+            else:
+                probes_csv = CsvSeries(out / "probes.csv", ["t"] + probes.columns(), header={
+                    "points_m": " ".join(f"{x:g},{y:g}" for x, y in case.probes.points),
+                    "p": "Pa, P1 pressure at the point (relative to the open top or the "
+                         "closed tank's reference node)", "u v": "m/s, the cell's P0 velocity",
+                    "force_far_wall_N_per_m": "integral of p dy over the far wall"})
 
         def snapshot(kind: str) -> None:
             key = (kind, round(model.time, 9))
@@ -400,6 +416,9 @@ class Simulation:
                                                          model.particles.cell, inv_h)[0]
                 if clock.due("sample", model.time):
                     guard.check_energy(diag.sample(dt))
+                    if probes is not None:
+                        probes_csv.append([model.time] + probes.sample(model.last.pressure,
+                                                                       model.last.cell_u))
                 if clock.due("profile", model.time):
                     diag.profile(out)
                 if clock.due("fields", model.time):
@@ -441,6 +460,8 @@ class Simulation:
             if bar is not None:
                 bar.close()
             diag.close()
+            if probes_csv is not None:
+                probes_csv.close()
         wall = _time.perf_counter() - wall0
         sim_state["wall"] += wall
         summary = self._summary(diag, status, reason, wall, n_water0, sim_state)
@@ -517,6 +538,8 @@ class Simulation:
         s.update(diag.breaking_summary())        # cases with a [bed]; {} otherwise
         if case.wavemaker is not None and case.wavemaker.motion == "solitary":
             s.update(solitary_metrics(case, model, diag))
+        if case.wavemaker is not None and case.wavemaker.motion in ("regular", "irregular"):
+            s.update(wave_train_metrics(case, model, diag))
         if case.initial.surface == "cosine":
             s.update(standing_wave_metrics(case, t, e, eta[:, list(diag.gauge_x).index(
                 next(x for x in diag.gauge_x if abs(x - 0.5 * case.domain.length) < 1e-9))],
@@ -539,6 +562,32 @@ class Simulation:
                     title=f"{case.run.name}: surface elevation (dashed: linear theory)")
         plot_energy(t, e[:, 0], e[:, 1], self.out / "energy.png",
                     title=f"{case.run.name}: water energy")
+        wm = case.wavemaker
+        if wm is not None and wm.motion in ("regular", "irregular"):
+            self._wave_train_plots(diag)
+
+    def _wave_train_plots(self, diag: Diagnostics) -> None:
+        from .diagnostics import wave_analysis as wa
+        from .output.plots import plot_height_along_flume, plot_spectra
+        from .waves.linear import jonswap, wavenumber
+
+        case, wm = self.case, self.case.wavemaker
+        m = wave_train_metrics(case, self.model, diag)
+        if m["height_at_gauges"]:
+            xs = [float(k[1:]) for k in m["height_at_gauges"]]
+            plot_height_along_flume(xs, list(m["height_at_gauges"].values()),
+                                    self.out / "height_along_flume.png", m["wavelength"],
+                                    title=f"{case.run.name}: wave height along the flume")
+        if wm.motion == "irregular":
+            t, _, eta = diag.arrays()
+            T = wm.tp
+            j = int(np.argmin(np.abs(diag.gauge_x - (case.gauges.array or case.gauges.x)[0])))
+            t_a = wm.ramp + diag.gauge_x[j] / m["group_velocity"] + 2 * T
+            sel = t >= t_a
+            if sel.sum() > 64:
+                f, S = wa.spectrum(t[sel], eta[sel, j], segments=4)
+                plot_spectra(f, S, jonswap(f, wm.hs, wm.tp, wm.gamma), self.out / "spectrum.png",
+                             title=f"{case.run.name}: spectrum at x = {diag.gauge_x[j]:g} m")
 
 
 def standing_wave_metrics(case: Case, t, e, eta_mid, depth) -> dict:
@@ -615,6 +664,84 @@ def solitary_metrics(case: Case, model: Model, diag: Diagnostics, t_profile: flo
         out["celerity_measured"] = (xb - xa) / (tb - ta)
         out["celerity_gauges"] = [xa, xb]
     return out
+
+
+def wave_train_metrics(case: Case, model: Model, diag: Diagnostics) -> dict:
+    """Regular waves: mean zero-crossing height at each gauge once the wave train has arrived
+    (t > ramp + x/c_g + 2T), over the target; the generated height at the first gauge at least
+    one wavelength from the paddle; the last gauge's height over it. Irregular waves: spectral
+    Hs and peak frequency at each gauge. Both: the reflection coefficient from the gauge array."""
+    from .diagnostics import wave_analysis as wa
+    from .waves.linear import group_velocity, wavenumber
+
+    wm, d, g = case.wavemaker, case.initial.depth, case.fluid.gravity
+    t, _, eta = diag.arrays()
+    T = wm.period if wm.motion == "regular" else wm.tp
+    k = wavenumber(2 * math.pi / T, d, g)
+    cg = group_velocity(k, d, g)
+    wavelength = 2 * math.pi / k
+    out = {"wavelength": wavelength, "kd": k * d, "group_velocity": cg}
+    heights = {}
+    for j, xg in enumerate(diag.gauge_x):
+        t_a = wm.ramp + xg / cg + 2 * T
+        if t[-1] - t_a < 3 * T:
+            continue
+        sel = t >= t_a
+        if wm.motion == "regular":
+            h = wa.mean_height(t[sel], eta[sel, j], t_a, t[-1])
+            if h is not None:
+                heights[float(xg)] = h
+        else:
+            f, S = wa.spectrum(t[sel], eta[sel, j], segments=4)
+            heights[float(xg)] = wa.spectral_hs(f, S, 0.3 / T, 3.0 / T)
+            out.setdefault("peak_frequency_at_gauges", {})[f"x{xg:g}"] = float(f[np.argmax(S)])
+            out["spectral_bin"] = float(f[1] - f[0])
+            out["target_peak_frequency"] = 1.0 / T
+    target = wm.height if wm.motion == "regular" else wm.hs
+    out["target_height"] = target
+    out["height_at_gauges"] = {f"x{x:g}": h / target for x, h in heights.items()}
+    near = [x for x in heights if x >= wavelength * (1 - 1e-6)]
+    if near:
+        x1 = min(near)
+        out["generated_height"] = heights[x1]
+        out["generated_height_over_target"] = heights[x1] / target
+        out["generated_height_gauge"] = x1
+        far = max(heights)
+        out["height_far_over_near"] = heights[far] / heights[x1]
+        out["height_far_gauge"] = far
+        out["wavelengths_between"] = (far - x1) / wavelength
+    if len(case.gauges.array) >= 2:
+        cols = [int(np.argmin(np.abs(diag.gauge_x - a))) for a in case.gauges.array]
+        t_a = wm.ramp + max(case.gauges.array) / cg + 2 * T
+        n_per = max(1, int((t[-1] - t_a) / T))
+        sel = (t >= t[-1] - n_per * T) & (t >= t_a)
+        if sel.sum() > 16:
+            try:
+                r = wa.incident_reflected(t[sel], eta[sel][:, cols].T, case.gauges.array, d, g,
+                                          0.5 / T, 1.5 / T if wm.motion == "regular" else 3.0 / T)
+                out["reflection_coefficient"] = r["reflection_coefficient"]
+                out["incident_height_at_array"] = r["hs_incident"] if wm.motion == "irregular" \
+                    else r["hs_incident"] / math.sqrt(2)
+            except ValueError:
+                pass
+    return out
+
+
+def _write_paddle_signal(law, out: Path, dt: float) -> None:
+    """An irregular paddle's signal (paddle.csv: t, X, U over one repeat) and its components
+    (paddle_components.csv: f, wave amplitude, stroke amplitude, phase; the discretised target
+    spectrum is S(f) = a² / (2 Δf))."""
+    t, X, U = law.signal(min(dt, law.tp / 40.0))
+    with CsvSeries(out / "paddle.csv", ["t", "X", "U"],
+                   header={"paddle": f"{law.name} Hs = {law.hs:g} m Tp = {law.tp:g} s "
+                           f"gamma = {law.gamma:g} seed = {law.seed}"}) as f:
+        for row in zip(t, X, U):
+            f.append(row)
+    with CsvSeries(out / "paddle_components.csv", ["f", "wave_amplitude", "stroke_amplitude",
+                                                   "phase"],
+                   header={"df_Hz": f"{1.0 / law.duration:g}"}) as f:
+        for row in zip(law.f, law.a, law.s, law.phase):
+            f.append(row)
 
 
 def _threads() -> int:

@@ -138,9 +138,12 @@ class Transfer(_Table):
 
 class Solver(_Table):
     project_gradient: bool = Field(True, description="Eq. 12: L2-project (1/ρ)∇p onto P1")
-    refactor_every: int = Field(20, ge=1, description="pressure: renew the direct factorisation "
+    refactor_every: int = Field(1, ge=1, description="pressure: renew the direct factorisation "
                                 "every this many steps and solve the steps between by CG "
-                                "preconditioned with it (1: a direct solve every step)")
+                                "preconditioned with it (1, the default: a direct solve every "
+                                "step). Measured: Table 1 (closed, fixed mesh) 6.4 → 4.1 ms per "
+                                "solve at 20; Table 2 (moving mesh, open top) at t = 9 s 12–29 "
+                                "CG iterations and many times slower")
     volume_correction_time: float = Field(0.0, ge=0, description="τ (s): cells whose particles "
                                           "crowd (or thin) relative to their seeding expand (or "
                                           "contract) over τ through the pressure equation; "
@@ -161,7 +164,9 @@ class Wavemaker(_Table):
     """A piston on the left wall (x = X(t)); the mesh stretches between it and the far wall.
 
     ``motion``: ``solitary`` (Goring 1978: dX/dt = c η/(d + η), with ``height`` H and the
-    ``theory`` of the wave it follows), ``sinusoid`` (``amplitude``, ``period``, ``ramp``) or
+    ``theory`` of the wave it follows), ``sinusoid`` (``amplitude``, ``period``, ``ramp``),
+    ``regular`` (a wave of ``height`` H and ``period`` T: the stroke from Biesel's transfer
+    function), ``irregular`` (a JONSWAP sea: ``hs``, ``tp``, ``gamma``, ``duration``, ``seed``) or
     ``csv`` (a user's ``file`` of t, X rows).
     """
 
@@ -169,17 +174,26 @@ class Wavemaker(_Table):
     zone_length: float | None = Field(None, gt=0, description="length (m) of the zone in front "
                                       "of the piston whose mesh moves with it (the rest stays "
                                       "put); its bed must be flat; default: the whole flume")
-    motion: Literal["solitary", "sinusoid", "csv"]
-    height: float | None = Field(None, gt=0, description="solitary wave height H (m)")
+    motion: Literal["solitary", "sinusoid", "regular", "irregular", "csv"]
+    height: float | None = Field(None, gt=0, description="solitary or regular wave height H (m)")
     theory: Literal["first_order", "grimshaw"] = "first_order"
     amplitude: float | None = Field(None, gt=0, description="sinusoid stroke amplitude (m)")
-    period: float | None = Field(None, gt=0, description="sinusoid period (s)")
-    ramp: float = Field(0.0, ge=0, description="sinusoid ramp-up time (s)")
+    period: float | None = Field(None, gt=0, description="sinusoid or regular wave period (s)")
+    ramp: float = Field(0.0, ge=0, description="sinusoid, regular or irregular ramp-up time (s)")
+    hs: float | None = Field(None, gt=0, description="irregular: significant wave height (m)")
+    tp: float | None = Field(None, gt=0, description="irregular: peak period (s)")
+    gamma: float = Field(3.3, ge=1.0, le=20.0, description="irregular: JONSWAP peak "
+                         "enhancement (1: Pierson–Moskowitz)")
+    duration: float | None = Field(None, gt=0, description="irregular: the signal repeats "
+                                   "after this (s); sets the frequency step 1/duration; "
+                                   "default: the run's length")
+    seed: int = Field(1, description="irregular: random phases")
     file: str | None = Field(None, description="CSV of t, X (s, m) for motion = 'csv'")
 
     @model_validator(mode="after")
     def _needs(self) -> "Wavemaker":
-        need = {"solitary": ["height"], "sinusoid": ["amplitude", "period"], "csv": ["file"]}
+        need = {"solitary": ["height"], "sinusoid": ["amplitude", "period"], "csv": ["file"],
+                "regular": ["height", "period"], "irregular": ["hs", "tp"]}
         for key in need[self.motion]:
             if getattr(self, key) is None:
                 what = type(self).model_fields[key].description
@@ -193,7 +207,23 @@ class Wavemaker(_Table):
         if self.motion == "sinusoid":
             return {"kind": "sinusoid", "amplitude": self.amplitude, "period": self.period,
                     "ramp": self.ramp}
+        if self.motion == "regular":
+            return {"kind": "regular", "height": self.height, "period": self.period,
+                    "ramp": self.ramp}
+        if self.motion == "irregular":
+            return {"kind": "irregular", "hs": self.hs, "tp": self.tp, "gamma": self.gamma,
+                    "duration": self.duration, "seed": self.seed, "ramp": self.ramp}
         return {"kind": "csv", "file": self.file}
+
+
+class Absorption(_Table):
+    """A damping zone at the far wall: over the last ``length`` m the velocity is relaxed
+    towards rest, ∂u/∂t = … − σ(x) u with σ = σ_max ((x − x_0)/length)² (implicit in u*), so
+    waves die out instead of reflecting. ``strength`` σ_max (1/s); default 10 √(g d) / length,
+    which damps a shallow-water wave crossing the zone and back by about e^-13."""
+
+    length: float = Field(0.0, ge=0, description="damping zone length at the far wall (m); 0: off")
+    strength: float | None = Field(None, gt=0, description="σ_max (1/s)")
 
 
 class Bed(_Table):
@@ -370,6 +400,27 @@ class Gauges(_Table):
     x: list[float] = Field(default_factory=list)
     width: float | None = Field(None, gt=0, description="half-width of the gauge's hat kernel (m); "
                                 "default 4 Δx_p")
+    array: list[float] = Field(default_factory=list, description="gauges (a subset of x, at "
+                               "least 2) whose records are split into incident and reflected "
+                               "waves (regular and irregular waves)")
+
+    @model_validator(mode="after")
+    def _array_in_x(self) -> "Gauges":
+        missing = [a for a in self.array if not any(abs(a - x) < 1e-9 for x in self.x)]
+        if missing:
+            raise ValueError(f"gauges.array = {self.array}: {missing} are not in gauges.x; "
+                             "add them to gauges.x")
+        if len(self.array) == 1:
+            raise ValueError("gauges.array needs at least two gauges (or none)")
+        return self
+
+
+class Probes(_Table):
+    """Point probes (pressure, velocity) at ``points`` [[x, y], ...] and the force on the far
+    wall, written to probes.csv at every output interval."""
+
+    points: list[list[float]] = Field(default_factory=list)
+    wall_force: bool = Field(False, description="∫ p dy on the far wall (N per m width)")
 
 
 class Output(_Table):
@@ -401,9 +452,11 @@ class Case(_Table):
     boundaries: Boundaries = Boundaries()
     wavemaker: Wavemaker | None = None
     bed: Bed | None = None
+    absorption: Absorption = Absorption()
     reseed: Reseed = Reseed()
     time: Time
     gauges: Gauges = Gauges()
+    probes: Probes = Probes()
     output: Output = Output()
     guard: Guard = Guard()
     checkpoint: Checkpoint = Checkpoint()
@@ -450,6 +503,14 @@ class Case(_Table):
                                  f"{MAX_RELATIVE_HEIGHT} d breaks and the paddle theories do not "
                                  f"apply; use wavemaker.height ≤ "
                                  f"{MAX_RELATIVE_HEIGHT * ini.depth:.4g}")
+        for i, pt in enumerate(self.probes.points):
+            if len(pt) != 2 or not (0.0 <= pt[0] <= L and 0.0 <= pt[1] <= H):
+                raise ValueError(f"probes.points[{i}] = {pt} is not an [x, y] inside the "
+                                 f"domain [0, {L}] × [0, {H}]")
+        if self.absorption.length >= 0.5 * L:
+            raise ValueError(f"absorption.length = {self.absorption.length} m takes half the "
+                             f"flume or more (domain.length = {L} m); a damping zone of one or "
+                             "two wavelengths is enough: shorten it")
         if self.wavemaker is not None and self.boundaries.top != "open":
             raise ValueError("a wavemaker pushes water into the flume: it needs "
                              "boundaries.top = 'open' (p = 0, air leaves through the top); "

@@ -77,3 +77,33 @@ def plot_energy(t, kinetic, potential, path: str | os.PathLike, title: str = "")
     if title:
         ax.set_title(title)
     return _save(fig, path)
+
+
+def plot_height_along_flume(x, ratio, path: str | os.PathLike, wavelength: float | None = None,
+                            title: str = "") -> Path:
+    """H(x)/H_target at the gauges (regular waves) or Hs(x)/Hs_target (irregular)."""
+    fig = Figure(figsize=(7, 3.5))
+    ax = fig.add_subplot()
+    x = np.asarray(x, float)
+    xs = x / wavelength if wavelength else x
+    ax.plot(xs, ratio, "o-")
+    ax.axhline(1.0, color="k", lw=0.8, ls="--")
+    ax.axhspan(0.97, 1.03, color="0.9")
+    ax.set_xlabel("distance from the paddle (wavelengths)" if wavelength else "x (m)")
+    ax.set_ylabel("measured / target height")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_spectra(f, S_measured, S_target, path: str | os.PathLike, title: str = "") -> Path:
+    fig = Figure(figsize=(7, 3.5))
+    ax = fig.add_subplot()
+    ax.plot(f, S_measured, label="measured")
+    ax.plot(f, S_target, "k--", label="target (JONSWAP)")
+    ax.set_xlabel("f (Hz)")
+    ax.set_ylabel("S(f) (m² s)")
+    ax.legend()
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    return _save(fig, path)

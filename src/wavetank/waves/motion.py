@@ -14,6 +14,8 @@ Laws
 ----
 :class:`GoringSolitary`  Goring's (1978) solitary-wave generation, dX/dt = c η/(d + η).
 :class:`Sinusoid`        X = A sin(2πt/T + φ) with a half-cosine ramp.
+:class:`RegularPiston`   a regular wave of height H, period T (Biesel's transfer function).
+:class:`IrregularPiston` a JONSWAP / Pierson–Moskowitz sea, reproducible from a seed.
 :class:`TimeSeries`      a user's (t, X) record (CSV), spline-interpolated.
 :func:`make_motion`      the factory the case file goes through.
 
@@ -35,9 +37,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
+from .linear import irregular_components, piston_height_to_stroke, wavenumber
 from .solitary import SolitaryWave, _sech, first_order, grimshaw_third_order
 
-__all__ = ["GoringSolitary", "Sinusoid", "TimeSeries", "make_motion"]
+__all__ = ["GoringSolitary", "Sinusoid", "RegularPiston", "IrregularPiston", "TimeSeries",
+           "make_motion"]
 
 _EDGE = 0.005          # duration: the stroke's first and last 0.5 % are left out
 
@@ -316,6 +320,79 @@ class Sinusoid:
                 "duration": T * math.asin(1.0 - 2 * _EDGE) / math.pi, "peak_velocity": peak}
 
 
+class RegularPiston(Sinusoid):
+    """A regular wave of height H and period T by linear wavemaker theory: the sinusoid whose
+    stroke S = H / (H/S)(kd) by Biesel's transfer function (``linear.py``), with the same ramp.
+    Reports the target height, k, kd, the wavelength and H/S."""
+
+    name = "regular"
+
+    def __init__(self, height: float, period: float, depth: float, g: float, ramp: float = 0.0):
+        self.height = _positive("height", height)
+        T = _positive("period", period)
+        self.k = wavenumber(2 * math.pi / T, depth, g)
+        self.kd = self.k * depth
+        self.height_to_stroke = piston_height_to_stroke(self.kd)
+        super().__init__(0.5 * self.height / self.height_to_stroke, T, ramp=ramp)
+
+    def report(self) -> dict:
+        r = super().report()
+        r.update(name=self.name, target_height=self.height, wavenumber=self.k, kd=self.kd,
+                 wavelength=2 * math.pi / self.k, height_to_stroke=self.height_to_stroke)
+        return r
+
+
+class IrregularPiston:
+    """An irregular sea from a JONSWAP spectrum (Hs, Tp, γ; γ = 1: Pierson–Moskowitz): the
+    wave components of ``linear.irregular_components`` (period ``duration``, random phases from
+    ``seed``), each made by its own stroke amplitude a_i / (H/S)(k_i d), summed, with the
+    half-cosine ramp: X = r(t) Σ s_i sin(ω_i t + φ_i)."""
+
+    name = "irregular"
+
+    def __init__(self, hs: float, tp: float, gamma: float, duration: float, seed: int,
+                 depth: float, g: float, ramp: float = 0.0):
+        self.hs, self.tp, self.gamma = _positive("hs", hs), _positive("tp", tp), float(gamma)
+        self.duration, self.seed = _positive("duration", duration), int(seed)
+        self.ramp = _positive("ramp", ramp, allow_zero=True)
+        self.f, self.a, self.phase = irregular_components(hs, tp, self.gamma, duration, seed)
+        self.omega = 2 * np.pi * self.f
+        kd = np.array([wavenumber(w, depth, g) * depth for w in self.omega])
+        self.s = self.a / np.array([piston_height_to_stroke(x) for x in kd])
+        self._ramp = Sinusoid(1.0, 1.0, ramp=self.ramp)
+
+    def _sum(self, t, deriv: bool):
+        t = np.asarray(t, dtype=float)
+        ph = np.multiply.outer(t, self.omega) + self.phase
+        if deriv:
+            return np.sin(ph) @ self.s, np.cos(ph) @ (self.s * self.omega)
+        return np.sin(ph) @ self.s
+
+    def position(self, t):
+        t = np.asarray(t, dtype=float)
+        r, _ = self._ramp._r(t)
+        return _ret(r * self._sum(t, False))
+
+    def velocity(self, t):
+        t = np.asarray(t, dtype=float)
+        r, dr = self._ramp._r(t)
+        x, v = self._sum(t, True)
+        return _ret(r * v + dr * x)
+
+    def report(self) -> dict:
+        tt = np.linspace(0.0, self.duration, 40001)
+        X = self.position(tt)
+        return {"name": self.name, "hs": self.hs, "tp": self.tp, "gamma": self.gamma,
+                "duration": self.duration, "seed": self.seed, "components": int(self.f.size),
+                "stroke": float(X.max() - X.min()), "peak_velocity":
+                float(np.max(np.abs(self.velocity(tt)))), "ramp": self.ramp}
+
+    def signal(self, dt: float):
+        """(t, X, U) over one repeat period, for writing out."""
+        t = np.arange(0.0, self.duration, dt)
+        return t, self.position(t), self.velocity(t)
+
+
 # --------------------------------------------------------------------------------------------
 # A user's record
 # --------------------------------------------------------------------------------------------
@@ -442,6 +519,8 @@ _KEYS = {
     "solitary": ({"height"}, {"theory", "t0"}),
     "sinusoid": ({"amplitude", "period"}, {"ramp", "phase"}),
     "csv": ({"file"}, {"interpolation"}),
+    "regular": ({"height", "period"}, {"ramp"}),
+    "irregular": ({"hs", "tp"}, {"gamma", "duration", "seed", "ramp"}),
 }
 _THEORY = {"first_order": first_order, "grimshaw": grimshaw_third_order,
            "grimshaw_third_order": grimshaw_third_order}
@@ -489,4 +568,11 @@ def make_motion(spec: Mapping, depth: float, g: float, t_end: float):
     if kind == "sinusoid":
         return Sinusoid(given["amplitude"], given["period"], ramp=given.get("ramp", 0.0),
                         phase=given.get("phase", 0.0))
+    if kind == "regular":
+        return RegularPiston(given["height"], given["period"], depth, g,
+                             ramp=given.get("ramp", 0.0))
+    if kind == "irregular":
+        return IrregularPiston(given["hs"], given["tp"], given.get("gamma", 3.3),
+                               given.get("duration", t_end), given.get("seed", 1), depth, g,
+                               ramp=given.get("ramp", 0.0))
     return TimeSeries.from_csv(given["file"], kind=given.get("interpolation", "cubic"))

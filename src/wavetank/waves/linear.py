@@ -1,0 +1,86 @@
+"""Linear wave theory for the wavemaker: dispersion, the piston's transfer function, spectra.
+
+* ``wavenumber(ω, d, g)``: the root of ω² = g k tanh(k d) (Newton from Fenton & McKee's
+  explicit approximation; relative error below 1e-12).
+* ``piston_height_to_stroke(kd)``: Biesel's transfer function for a piston,
+  H/S = 2 (cosh 2kd − 1) / (sinh 2kd + 2kd)  (S the full stroke, 2× the paddle amplitude),
+  → kd in shallow water (H/S ≈ kd), → 2 in deep water.
+* ``jonswap(f, hs, tp, gamma)``: the JONSWAP spectrum (σ = 0.07 below the peak, 0.09 above)
+  scaled so that 4 √m0 = Hs; ``gamma = 1`` is Pierson–Moskowitz.
+* ``irregular_components``: amplitudes and random phases of a discretised spectrum,
+  reproducible from the seed.
+
+References: Dean & Dalrymple (1991), *Water Wave Mechanics for Engineers and Scientists*,
+ch. 6 (wavemaker theory); Fenton & McKee (1990), Coastal Eng. 14, 499–513; Hasselmann et al.
+(1973), the JONSWAP report; Goda (2010), *Random Seas and Design of Maritime Structures*.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def wavenumber(omega: float, depth: float, g: float = 9.81) -> float:
+    """k (1/m) from ω² = g k tanh(k d)."""
+    if omega <= 0 or depth <= 0 or g <= 0:
+        raise ValueError(f"wavenumber needs ω, d, g > 0 (got {omega}, {depth}, {g})")
+    k0 = omega * omega / g
+    # Fenton & McKee (1990), explicit to 1.5%
+    k = k0 / math.tanh((k0 * depth) ** 0.75) ** (2.0 / 3.0)
+    for _ in range(50):
+        t = math.tanh(k * depth)
+        f = g * k * t - omega * omega
+        df = g * t + g * k * depth * (1.0 - t * t)
+        dk = f / df
+        k -= dk
+        if abs(dk) < 1e-14 * k:
+            break
+    return k
+
+
+def period_of(k: float, depth: float, g: float = 9.81) -> float:
+    return 2.0 * math.pi / math.sqrt(g * k * math.tanh(k * depth))
+
+
+def piston_height_to_stroke(kd: float) -> float:
+    """Biesel: wave height over full stroke for a piston, H/S."""
+    return 2.0 * (math.cosh(2.0 * kd) - 1.0) / (math.sinh(2.0 * kd) + 2.0 * kd)
+
+
+def group_velocity(k: float, depth: float, g: float = 9.81) -> float:
+    kd = k * depth
+    c = math.sqrt(g / k * math.tanh(kd))
+    return 0.5 * c * (1.0 + 2.0 * kd / math.sinh(2.0 * kd))
+
+
+def jonswap(f, hs: float, tp: float, gamma: float = 3.3):
+    """S(f) (m² s) with 4 √m0 = hs."""
+    f = np.asarray(f, dtype=float)
+    fp = 1.0 / tp
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        shape = np.where(f > 0, f ** -5.0 * np.exp(-1.25 * (fp / f) ** 4), 0.0)
+        sigma = np.where(f <= fp, 0.07, 0.09)
+        r = np.exp(-((f - fp) ** 2) / (2.0 * sigma ** 2 * fp ** 2))
+        s = shape * gamma ** r
+    # normalise numerically on a fine grid: m0 = hs² / 16
+    ff = np.linspace(0.2 * fp, 6.0 * fp, 20001)
+    sh = ff ** -5.0 * np.exp(-1.25 * (fp / ff) ** 4)
+    sg = np.where(ff <= fp, 0.07, 0.09)
+    m0 = np.trapezoid(sh * gamma ** np.exp(-((ff - fp) ** 2) / (2.0 * sg ** 2 * fp ** 2)), ff)
+    return s * (hs * hs / 16.0) / m0
+
+
+def irregular_components(hs: float, tp: float, gamma: float, duration: float, seed: int,
+                         f_min_factor: float = 0.5, f_max_factor: float = 3.0):
+    """Frequencies f_i = i/duration in [f_min, f_max] × f_p, amplitudes a_i = √(2 S(f_i) Δf)
+    and uniformly random phases from ``seed``: η(t) = Σ a_i cos(2π f_i t + φ_i) repeats after
+    ``duration``."""
+    df = 1.0 / duration
+    fp = 1.0 / tp
+    i0 = max(1, int(math.ceil(f_min_factor * fp / df)))
+    i1 = int(math.floor(f_max_factor * fp / df))
+    f = np.arange(i0, i1 + 1) * df
+    a = np.sqrt(2.0 * jonswap(f, hs, tp, gamma) * df)
+    phase = np.random.default_rng(seed).uniform(0.0, 2.0 * math.pi, f.size)
+    return f, a, phase
