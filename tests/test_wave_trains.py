@@ -89,18 +89,39 @@ def test_incident_reflected_split_recovers_a_known_reflection(Kr):
     assert r["hs_incident"] == pytest.approx(0.04 * math.sqrt(2) * 2 / 2, rel=0.05)
 
 
-def test_damping_zone_absorbs_a_wave_and_probes_write(tmp_path):
-    """A regular wave (kd = 1) runs into a damping zone of 1.5 wavelengths: the split of a
-    gauge array in front of it gives a small reflection coefficient. Reduced resolution."""
-    case = load_case("cases/regular_intermediate.toml", [
-        "domain.length=18.85", "absorption.length=4.7", "gauges.x=[3.14, 9.0, 9.3, 9.75]",
-        "gauges.array=[9.0, 9.3, 9.75]", "probes.points=[[9.0, 0.25]]",
-        "mesh.nx=150", "mesh.ny=12", "particles.spacing=0.02", "time.dt=0.004", "time.end=25",
-        "output.fields_interval=0", "output.particles_interval=0", "output.plots=false",
-        "output.progress=false", "checkpoint.interval=0"])
-    s = Simulation(case, tmp_path).run()
-    assert s["status"] == "completed"
+def test_probes_read_the_hydrostatic_pressure_and_the_wall_force(tmp_path):
+    """A tank at rest (interface on a mesh line): p(y) = ρ_w g (d − y) + ρ_a g (h_top − d)
+    relative to the reference node at the top, and ∫ p dy on the far wall is the same
+    hydrostatic profile integrated (the P1 pressure is exact for it)."""
+    case = load_case(None, ["initial.surface=flat", "initial.amplitude=0", "time.end=0.05",
+                            "mesh.nx=20", "mesh.ny=10", "particles.spacing=0.1",
+                            "probes.points=[[10.0, 2.0], [7.0, 8.0]]", "probes.wall_force=true",
+                            "output.interval=0.01"] + NO_FILES)
+    Simulation(case, tmp_path).run()
     cols, p = read_csv_series(tmp_path / "probes.csv")
-    assert cols[-1] == "force_far_wall_N_per_m" and np.all(np.isfinite(p))
-    assert s["reflection_coefficient"] < 0.15
-    assert s["generated_height_over_target"] == pytest.approx(1.0, abs=0.15)
+    g, rw, ra, d, H = 9.81, 1000.0, 1.0, 5.0, 10.0
+    row = p[-1]
+    assert row[cols.index("p_x10_y2")] == pytest.approx(rw * g * (d - 2.0) + ra * g * (H - d),
+                                                        rel=2e-3)
+    assert row[cols.index("p_x7_y8")] == pytest.approx(ra * g * (H - 8.0), rel=0.05)
+    F = 0.5 * rw * g * d ** 2 + ra * g * (H - d) * d + 0.5 * ra * g * (H - d) ** 2
+    assert row[cols.index("force_far_wall_N_per_m")] == pytest.approx(F, rel=2e-3)
+
+
+def test_damping_zone_takes_energy_out_of_the_wave(tmp_path):
+    """The built-in standing wave (coarsened) with a 5 m damping zone at the far wall loses most
+    of its energy within about one period; without it, it keeps it. Measured after 4 s: 0.88
+    of E0 without the zone, 0.35 with it."""
+    left = {}
+    for length in (0.0, 5.0):
+        case = load_case(None, ["mesh.nx=20", "mesh.ny=10", "particles.spacing=0.1",
+                                "time.end=4", f"absorption.length={length}"] + NO_FILES)
+        Simulation(case, tmp_path / f"L{length}").run()
+        cols, e = read_csv_series(tmp_path / f"L{length}" / "energy.csv")
+        left[length] = e[-1, cols.index("total")]
+    assert left[0.0] > 0.8
+    assert left[5.0] < 0.5 * left[0.0]
+
+
+NO_FILES = ["output.fields_interval=0", "output.particles_interval=0", "output.plots=false",
+            "output.progress=false", "checkpoint.interval=0"]
