@@ -138,12 +138,13 @@ class Transfer(_Table):
 
 class Solver(_Table):
     project_gradient: bool = Field(True, description="Eq. 12: L2-project (1/ρ)∇p onto P1")
-    refactor_every: int = Field(1, ge=1, description="pressure: renew the direct factorisation "
-                                "every this many steps and solve the steps between by CG "
-                                "preconditioned with it (1, the default: a direct solve every "
-                                "step). Measured: Table 1 (closed, fixed mesh) 6.4 → 4.1 ms per "
-                                "solve at 20; Table 2 (moving mesh, open top) at t = 9 s 12–29 "
-                                "CG iterations and many times slower")
+    refactor_every: int | None = Field(None, ge=1, description="pressure: renew the direct "
+                                       "factorisation every this many steps and solve the steps "
+                                       "between by CG preconditioned with it (1: a direct solve "
+                                       "every step). Default: 20 in a closed tank with a fixed "
+                                       "mesh (Table 1: 6.4 → 4.1 ms per solve), 1 with a "
+                                       "wavemaker (Table 2 at t = 9 s: 12–29 CG iterations, "
+                                       "many times slower than the direct solve)")
     volume_correction_time: float = Field(0.0, ge=0, description="τ (s): cells whose particles "
                                           "crowd (or thin) relative to their seeding expand (or "
                                           "contract) over τ through the pressure equation; "
