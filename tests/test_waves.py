@@ -384,7 +384,7 @@ def test_make_motion_kinds(tmp_path):
 
 
 @pytest.mark.parametrize("spec,match", [
-    ({"kind": "flap"}, r"'flap' is unknown; known kinds: csv, sinusoid, solitary"),
+    ({"kind": "flap"}, r"'flap' is unknown; known kinds: csv, irregular, regular, sinusoid, solitary"),
     ({"height": 0.06}, r"None is unknown; known kinds"),
     ({"kind": "solitary"}, r"needs height"),
     ({"kind": "solitary", "height": 0.06, "theory": "cnoidal"}, r"theory 'cnoidal'"),
