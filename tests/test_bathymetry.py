@@ -324,7 +324,7 @@ def test_breaking_detector_sees_a_jet_over_air_and_nothing_else():
     b = BedProfile.flat(2.0)
     body = _block(0.0, 2.0, 0.0, 0.2, dx)
     air_over = _block(0.0, 2.0, 0.2, 0.5, dx)
-    det = BreakingDetector(2.0, 0.5, dx, b, 0.2)
+    det = BreakingDetector(2.0, 0.5, dx, b, 0.2, window=5.0)   # no crest here: see all
     det.sample(0.0, _parts(body, air_over))                 # a flat surface
     # a void inside the water (no air in it) is particle noise, not breaking
     void = (np.abs(body[:, 0] - 1.0) < 0.05) & (np.abs(body[:, 1] - 0.1) < 0.04)
@@ -340,6 +340,25 @@ def test_breaking_detector_sees_a_jet_over_air_and_nothing_else():
     assert list(rows[:, 1]) == [0, 0, 0, 10]
     assert rows[3, 2] == pytest.approx(1.0, abs=0.021) and rows[3, 3] == pytest.approx(1.2, abs=0.021)
     assert rows[3, 4] == pytest.approx(0.1, abs=0.011)        # the air gap 0.2–0.3 m
+    # the same from the water alone (saved frames): a gap without water is air
+    w_only = BreakingDetector(2.0, 0.5, dx, b, 0.2, window=5.0)
+    assert w_only.sample_water(0.3, np.concatenate([body, air_over[jet]]))[1] == 10
+
+
+def test_spray_far_from_the_wave_does_not_steal_the_crest():
+    dx = 0.01
+    b = BedProfile.flat(6.0)
+    x = np.arange(dx / 2, 6.0, dx)
+    # a solitary-like hump at x = 4.5 m and a blob of 50 water particles high over x = 1 m
+    hump = 0.2 + 0.1 / np.cosh((x - 4.5) / 0.3) ** 2
+    water = np.concatenate([_block(xi - dx / 2, xi + dx / 2, 0.0, h, dx) for xi, h in
+                            zip(x, hump)])
+    blob = _block(0.95, 1.0, 0.40, 0.50, dx)
+    det = BreakingDetector(6.0, 0.6, dx, b, 0.2, window=1.0)
+    row = det.sample_water(0.0, np.concatenate([water, blob]))
+    assert row[5] == pytest.approx(4.5, abs=0.05)             # the crest's position
+    assert row[6] == pytest.approx(0.1, abs=0.011)            # its elevation, not the blob's
+    assert row[1] == 0                                        # the blob is 3.5 m from the crest
 
 
 def test_grilli_slope_parameter_and_breaker_types():

@@ -39,9 +39,9 @@ ROW_FIELDS = ("t", "n_multivalued", "x_lo", "x_hi", "gap_max", "crest_x", "crest
 
 
 @jit
-def _columns(pos, vel, phase, x0, width, n_col, y0, dy, n_row, water, air, top_y, top_u):
-    """Per (column, row) counts of water and air; per column the highest water particle's
-    height and horizontal velocity."""
+def _columns(pos, vel, phase, x0, width, n_col, y0, dy, n_row, water, air, usum):
+    """Per (column, row) counts of water and air particles and the sum of the water's
+    horizontal velocity."""
     for p in range(pos.shape[0]):
         c = int(np.floor((pos[p, 0] - x0) / width))
         r = int(np.floor((pos[p, 1] - y0) / dy))
@@ -49,24 +49,27 @@ def _columns(pos, vel, phase, x0, width, n_col, y0, dy, n_row, water, air, top_y
             continue
         if phase[p] == WATER:
             water[c, r] += 1
-            if pos[p, 1] > top_y[c]:
-                top_y[c] = pos[p, 1]
-                top_u[c] = vel[p, 0]
+            usum[c, r] += vel[p, 0]
         else:
             air[c, r] += 1
 
 
 @jit
-def _multivalued(water, air, gap_rows, min_air, min_above, flag, gap_height):
+def _multivalued(water, air, gap_rows, min_air, min_above, bridge_rows, flag, gap_height,
+                 surface):
     """flag[c] = 1 where column c has water, then ≥ gap_rows rows of no water holding
     ≥ min_air air particles, then ≥ min_above water particles above; gap_height[c] the largest
-    such gap (rows)."""
+    such gap (rows). surface[c]: the top row of the water connected to the bottom of the
+    column (gaps shorter than bridge_rows bridged), -1 if the column is dry: the free surface
+    without the spray or a jet above it."""
     n_col, n_row = water.shape
     for c in range(n_col):
         above = np.zeros(n_row + 1, dtype=np.int64)      # water in rows r.. (suffix sums)
         for r in range(n_row - 1, -1, -1):
             above[r] = above[r + 1] + water[c, r]
         seen_water = False
+        connected = True
+        top = -1
         run = 0
         run_air = 0
         best = 0
@@ -76,12 +79,17 @@ def _multivalued(water, air, gap_rows, min_air, min_above, flag, gap_height):
                         and above[r] >= min_above:
                     if run > best:
                         best = run
+                if connected:
+                    top = r
                 seen_water = True
                 run = 0
                 run_air = 0
             elif seen_water:
                 run += 1
                 run_air += air[c, r]
+                if run >= bridge_rows:
+                    connected = False
+        surface[c] = top
         if best > 0:
             flag[c] = 1
             gap_height[c] = best
@@ -104,9 +112,10 @@ def _clusters(flag: np.ndarray, min_columns: int) -> list[tuple[int, int]]:
 
 class BreakingDetector:
     """Samples the particles on a fixed column grid over [0, L] and keeps one row per sample
-    (``ROW_FIELDS``): the multi-valued region, the crest (its elevation: the highest water,
-    5-column median; its position: the middle of the columns within 90 % of that) and the
-    crest's particle speed."""
+    (``ROW_FIELDS``): the multi-valued region, the crest (its elevation: the highest water
+    connected to the bed, 5-column median, so spray does not count; its position: the middle of
+    the columns within 90 % of that) and the crest's particle speed (the water in its top two
+    rows)."""
 
     def __init__(self, length: float, height: float, spacing: float, bed, still_level: float,
                  cell_size: float | None = None, window: float | None = None,
@@ -127,24 +136,64 @@ class BreakingDetector:
         self.rows: list[tuple] = []
 
     def sample(self, t: float, particles) -> tuple:
+        """One row from the particles (water and air)."""
+        return self._sample(t, particles.pos, particles.vel, particles.phase, self.min_air)
+
+    def sample_water(self, t: float, water_pos, water_u=None) -> tuple:
+        """One row from the water particles alone (e.g. saved frames): the gap is then only
+        required to hold no water, which on a mesh without empty cells means it holds air."""
+        pos = np.ascontiguousarray(water_pos, dtype=np.float64)
+        vel = np.zeros_like(pos)
+        if water_u is not None:
+            vel[:, 0] = water_u
+        return self._sample(t, pos, vel, np.full(pos.shape[0], WATER, np.int8), 0)
+
+    def connected_area(self, water_pos, x_start: float = 0.0) -> float:
+        """Water area (m² per m) under the bed-connected surface (spray, and a jet over a
+        cavity, left out), from the columns' top rows over [x_start, L]: like the surface
+        volume, it falls when the particles crowd, but spray does not raise it."""
+        pos = np.ascontiguousarray(water_pos, dtype=np.float64)
+        water = np.zeros((self.n_col, self.n_row), dtype=np.int32)
+        usum = np.zeros((self.n_col, self.n_row))
+        _columns(pos, np.zeros_like(pos), np.full(pos.shape[0], WATER, np.int8), 0.0,
+                 self.width, self.n_col, 0.0, self.dy, self.n_row, water, np.zeros_like(water),
+                 usum)
+        surf = np.zeros(self.n_col, dtype=np.int64)
+        _multivalued(water, np.zeros_like(water), self.gap_rows, 0, self.min_above, 3,
+                     np.zeros(self.n_col, np.int8), np.zeros(self.n_col, np.int64), surf)
+        edges = self.width * np.arange(self.n_col + 1)
+        zb = self.bed.integral(edges[:-1], edges[1:]) / self.width
+        top = np.where(surf >= 0, (surf + 1) * self.dy, zb)
+        keep = edges[:-1] >= x_start - 1e-12
+        return float(np.sum(np.maximum(top - zb, 0.0)[keep]) * self.width)
+
+    def _sample(self, t, pos, vel, phase, min_air) -> tuple:
         water = np.zeros((self.n_col, self.n_row), dtype=np.int32)
         air = np.zeros_like(water)
-        top_y = np.full(self.n_col, -np.inf)
-        top_u = np.zeros(self.n_col)
-        _columns(particles.pos, particles.vel, particles.phase, 0.0, self.width, self.n_col,
-                 0.0, self.dy, self.n_row, water, air, top_y, top_u)
+        usum = np.zeros((self.n_col, self.n_row))
+        _columns(pos, vel, phase, 0.0, self.width, self.n_col, 0.0, self.dy, self.n_row,
+                 water, air, usum)
         flag = np.zeros(self.n_col, dtype=np.int8)
         gap_h = np.zeros(self.n_col, dtype=np.int64)
-        _multivalued(water, air, self.gap_rows, self.min_air, self.min_above, flag, gap_h)
-        # crest: the highest water, with a 5-column median against lone drops
-        ty = np.where(np.isfinite(top_y), top_y, -1e30)
+        surf = np.zeros(self.n_col, dtype=np.int64)
+        _multivalued(water, air, self.gap_rows, min_air, self.min_above, 3, flag, gap_h, surf)
+        # crest: the highest bed-connected water (spray and detached drops above a gap of
+        # 3 rows do not count), 5-column median, at the middle of its row
+        ty = np.where(surf >= 0, (surf + 0.5) * self.dy, -1e30)
         pad = np.concatenate([ty[:1], ty[:1], ty, ty[-1:], ty[-1:]])
         med = np.median(np.stack([pad[i:i + self.n_col] for i in range(5)]), axis=0)
         k = int(np.argmax(med))
+        # the crest's particle speed: the water in the top two rows of the 5 columns
         lo, hi = max(0, k - 2), min(self.n_col, k + 3)
-        crest_u = float(np.median(top_u[lo:hi]))
+        num = den = 0.0
+        for c in range(lo, hi):
+            if surf[c] >= 0:
+                r0 = max(0, surf[c] - 1)
+                num += usum[c, r0:surf[c] + 1].sum()
+                den += water[c, r0:surf[c] + 1].sum()
+        crest_u = num / den if den > 0 else 0.0
         # the crest's position: the middle of the columns around the highest one that reach
-        # 90 % of its elevation (the highest particle alone wanders over a broad crest)
+        # 90 % of its elevation (the highest point alone wanders over a broad crest)
         cut = self.still_level + 0.9 * (med[k] - self.still_level)
         a, b = k, k
         while a > 0 and med[a - 1] >= cut:
@@ -152,7 +201,7 @@ class BreakingDetector:
         while b < self.n_col - 1 and med[b + 1] >= cut:
             b += 1
         crest_x = 0.5 * (self.x[a] + self.x[b])
-        flag[np.abs(self.x - self.x[k]) > self.window] = 0
+        flag[np.abs(self.x - crest_x) > self.window] = 0
         cl = _clusters(flag, self.min_columns)
         n_mv = int(sum(b - a + 1 for a, b in cl))
         if cl:
@@ -162,7 +211,7 @@ class BreakingDetector:
         else:
             x_lo = x_hi = gap_max = float("nan")
         row = (float(t), n_mv, x_lo, x_hi, gap_max, float(crest_x),
-               float(med[k] - self.still_level), crest_u)
+               float(med[k] - self.still_level), float(crest_u))
         self.rows.append(row)
         return row
 
