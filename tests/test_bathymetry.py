@@ -441,12 +441,6 @@ def test_locate_cost_unstructured_vs_structured(tmp_path, capsys):
     assert out["ratio"] > 0
 
 
-@pytest.mark.xfail(strict=True, reason="Model.restore (model.py, outside the piston block this "
-                   "issue may edit) rebuilds the pressure matrix for the restored mesh but keeps "
-                   "the gradient projector's factorisation and the vertex weights of the "
-                   "reference mesh: exact for the uniform stretch (its area scale is restored), "
-                   "not for a zone stretch; restore needs projector.refresh_geometry() and "
-                   "averager.refresh_geometry(constraints=False) when the stretch is a zone")
 def test_zone_stretch_restart_continues_bit_for_bit(tmp_path):
     import shutil
 

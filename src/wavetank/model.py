@@ -255,6 +255,7 @@ class Model:
                 "removed": {str(k): v for k, v in self.removed.items()},
                 "timer": dict(self.timer.seconds),
                 "projector_scale": self.projector._scale,
+                "piston_X": self.stretch.X if self.stretch is not None else None,
                 "rng": self.reseed[2].bit_generator.state if self.reseed is not None else None}
         return arrays, meta
 
@@ -275,6 +276,12 @@ class Model:
         if not np.array_equal(arrays["mesh_nodes"], self.mesh.nodes):
             self.mesh.moved(arrays["mesh_nodes"])
             self.pressure_solver.refresh_geometry()
+            if self.stretch is not None:
+                self.stretch.X = float(meta["piston_X"])
+                if self.stretch.zone is not None:
+                    # a zone stretch refactorises at every move: do what the last move did
+                    self.projector.refresh_geometry()
+                    self.averager.refresh_geometry(constraints=False)
         self.projector._scale = float(meta["projector_scale"])
         self.pressure_solver.restore(arrays, meta["pressure_solver"])
         self.last = StepState(**{k: arrays.get(f"last_{k}") for k in ("pressure", "cell_u",
