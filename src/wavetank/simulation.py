@@ -39,12 +39,8 @@ from .timestep import EventClock, first_dt, land, max_courant_rate, new_dt
 
 @dataclass(frozen=True)
 class Every:
-    """Fires every ``n`` steps (an output interval rounded to a whole number of steps)."""
+    """Fires every ``n`` steps (user callbacks; outputs run on the time-based EventClock)."""
     n: int
-
-    @classmethod
-    def interval(cls, seconds: float, dt: float) -> "Every":
-        return cls(max(1, int(round(seconds / dt))))
 
     def __call__(self, step: int) -> bool:
         return step % self.n == 0
@@ -469,7 +465,7 @@ class Simulation:
         summary["checkpoint"] = str(kept[-1]) if kept else None
         atomic_write_json(out / "summary.json", summary)
         if case.output.plots and len(diag.rows_t) > 2:
-            self._plots(diag)
+            self._plots(diag, summary)
         if status == "failed":
             where = (f"; the last good checkpoint is '{kept[-1]}'" if kept else "")
             raise BlowUpError(f"{reason}\n(outputs so far are in '{out}', summary.json has "
@@ -546,7 +542,7 @@ class Simulation:
                 diag.still_depth))
         return s
 
-    def _plots(self, diag: Diagnostics) -> None:
+    def _plots(self, diag: Diagnostics, summary: dict) -> None:
         from .output.plots import plot_energy, plot_gauges
 
         case = self.case
@@ -564,15 +560,14 @@ class Simulation:
                     title=f"{case.run.name}: water energy")
         wm = case.wavemaker
         if wm is not None and wm.motion in ("regular", "irregular"):
-            self._wave_train_plots(diag)
+            self._wave_train_plots(diag, summary)
 
-    def _wave_train_plots(self, diag: Diagnostics) -> None:
+    def _wave_train_plots(self, diag: Diagnostics, m: dict) -> None:
         from .diagnostics import wave_analysis as wa
         from .output.plots import plot_height_along_flume, plot_spectra
-        from .waves.linear import jonswap, wavenumber
+        from .waves.linear import jonswap
 
         case, wm = self.case, self.case.wavemaker
-        m = wave_train_metrics(case, self.model, diag)
         if m["height_at_gauges"]:
             xs = [float(k[1:]) for k in m["height_at_gauges"]]
             plot_height_along_flume(xs, list(m["height_at_gauges"].values()),
