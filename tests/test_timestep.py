@@ -84,3 +84,22 @@ def test_adaptive_steps_land_on_every_output_time(tmp_path):
     # the controller grows the step from the first one by at most 20% per step
     assert s["steps"] < 1.0 / 0.005
     assert np.all(dt > 0)
+
+
+def test_landing_on_frequent_outputs_does_not_hold_the_step_down(tmp_path):
+    # h = 1 m, gravity bound 0.1 √(1 / 9.81) = 0.032 s, first step a tenth of it: the rule
+    # grows the step by 20% per step until it is bounded by the output interval (0.02 s), and
+    # landing on an output (or splitting the stretch before one in two) must not restart that
+    # growth: from then on every sample interval is one step
+    case = load_case(None, ["mesh.nx=20", "mesh.ny=10", "particles.spacing=0.1",
+                            "time.step=adaptive", "time.gravity_cfl=0.1", "time.end=2",
+                            "output.interval=0.02", "output.fields_interval=0",
+                            "output.particles_interval=0", "output.plots=false",
+                            "output.progress=false"])
+    s = Simulation(case, tmp_path).run()
+    cols, d = read_csv_series(tmp_path / "energy.csv")
+    dt = d[1:, cols.index("dt")]
+    assert s["dt_largest"] == pytest.approx(0.02, rel=1e-9)
+    # 13 steps of growth from 0.0032 s to 0.02 s, then 0.02 s to the end (2 s)
+    assert s["steps"] <= 100 + 15
+    assert np.all(np.abs(dt[20:] - 0.02) < 1e-9)

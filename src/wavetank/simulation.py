@@ -383,11 +383,11 @@ class Simulation:
                 if self.fixed:
                     dt, exact = self.dt, False
                 else:
-                    dt = new_dt(sim_state["dt_prev"], sim_state["rate"], self.h_min,
-                                case.fluid.gravity, cfl=tm.cfl, gravity_cfl=tm.gravity_cfl,
-                                dt_max=tm.dt_max, max_growth=tm.max_growth)
+                    dt_rule = new_dt(sim_state["dt_prev"], sim_state["rate"], self.h_min,
+                                     case.fluid.gravity, cfl=tm.cfl, gravity_cfl=tm.gravity_cfl,
+                                     dt_max=tm.dt_max, max_growth=tm.max_growth)
                     t_next = clock.next_after(t)
-                    dt, exact = land(t, dt, t_next)
+                    dt, exact = land(t, dt_rule, t_next)
                     if dt < tm.dt_min and not exact:
                         raise BlowUpError(
                             f"the adaptive time step fell to {dt:.3g} s < time.dt_min = "
@@ -399,8 +399,11 @@ class Simulation:
                 elif exact:
                     model.time = t_next
                 sim_state["steps_run"] += 1
-                if not (exact and dt < sim_state["dt_prev"]):   # a landing step is not the rule's
-                    sim_state["dt_prev"] = dt
+                if not self.fixed:
+                    # the rule grows from its own last value: a step shortened to land on an
+                    # output time (or split in two before one) must not restart the growth, or
+                    # Δt never exceeds what max_growth reaches between two outputs
+                    sim_state["dt_prev"] = dt_rule
                 sim_state["dt_min"] = min(sim_state["dt_min"], dt)
                 sim_state["dt_max"] = max(sim_state["dt_max"], dt)
                 if moving:

@@ -20,7 +20,9 @@ The rule (``new_dt``), for cells of size h_c = √(2 A_c) (the edge of a right-t
    step stops costing energy on these meshes; the loss is a splitting error of the scheme, not a
    stability limit, and is tracked in issue #5.
 3. **Smoothness.** Δt grows at most by ``max_growth`` per step (it may fall at once) and never
-   exceeds ``dt_max``.
+   exceeds ``dt_max``. The growth is from the rule's own last value: a step that ``land``
+   shortened does not restart it (it did until stop 12, which held Δt below about 0.008 s
+   whenever outputs were 0.02 s apart).
 
 ``land`` then shortens the step so it ends exactly on the next output time, splitting the last
 stretch in two equal steps rather than leaving a sliver.
