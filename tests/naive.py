@@ -189,3 +189,13 @@ def p1_load(nodes, tri, vec_p0):
 def p1_cell_gradient(nodes, tri, p):
     """∇p on each cell for a P1 field p."""
     return np.array([p[t] @ p1_gradients(*[nodes[k] for k in t]) for t in tri])
+
+
+def p1_counts(nodes, tri, cells, pos):
+    """Σ_p λ_v(x_p) per vertex, from barycentric coordinates solved per particle."""
+    out = np.zeros(len(nodes))
+    for c, (x, y) in zip(cells, pos):
+        lam = barycentric(nodes, tri, c, x, y)
+        for k in range(3):
+            out[tri[c, k]] += lam[k]
+    return out

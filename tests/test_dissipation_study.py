@@ -28,15 +28,15 @@ def test_dissipation_study_runs_and_measures_the_initial_fundamental(tmp_path):
     assert (tmp_path / "dissipation.png").stat().st_size > 0
     r = rep["results"]["mass"]["coarse"]
     assert r["status"] == "completed" and r["steps"] == 250
-    # a1 at t = 0: the cosine's 0.5 m amplitude seen through the profile's hat kernel of
-    # half-width 1 m, which multiplies a mode of wavenumber k by sinc²(k h / 2) = 0.9918 here.
-    # The seeded surface is quantised by the particle lattice: measured at t = 0 on this mesh,
-    # a1 is 1.013, 1.002, 0.991 and 1.001 times that for spacings 0.08, 0.05, 0.04 and 0.02 m.
+    # a1 at t = 0: the cosine's 0.5 m amplitude averaged over columns 1 m wide, which
+    # multiplies a mode of wavenumber k by sinc(k Δx / 2) = 0.9959 here
     k = 2 * math.pi / 20.0
-    expected = 0.5 * (math.sin(k * 0.5) / (k * 0.5)) ** 2
+    expected = 0.5 * math.sin(k * 0.5) / (k * 0.5)
     assert r["a1_initial"] == pytest.approx(expected, rel=0.02)
-    # the mean-height part is zero at t = 0 and the scatter a small fraction at the start
+    # the crowding part is zero at t = 0 by definition; the column potential energy starts at
+    # E0 (it is E0 = ρ g a² L / 4 for the exact cosine) and the scatter is a small fraction
     series = json.loads((tmp_path / "dissipation_series.json").read_text())["mass"]["coarse"]
-    assert series["com"][0] == 0.0
+    assert series["crowding"][0] == 0.0
+    assert series["E_wave"][0] == pytest.approx(1.0, rel=0.03)
     assert 0.0 < r["scatter_first"] < 0.5
     assert rep["convergence_rate_of_loss"] == {"mass": {}}

@@ -11,23 +11,29 @@ Courant number on each):
 
 For each run it records, every ``--sample`` seconds:
 
-* ``E/E0``: the water particles' energy (kinetic + potential, as the paper's Fig. 4), over the
-  initial potential budget E0 = ρ g a² L / 4;
-* ``a1``: the amplitude of the fundamental, the projection of the surface profile η(x) (the
-  gauges' hat kernel, 1 m apart) onto cos(kx), which the second harmonic does not leak into;
-* ``com``: the part of E/E0 that is only the water particles' mean height moving (crowding
-  or spreading of the particles, M g Δȳ / E0): the wave did not lose or gain it;
+* ``E``: the water particles' energy, kinetic + potential (Σ m g y over the particles, as the
+  paper's Fig. 4), over the initial potential budget E0 = ρ g a² L / 4;
+* ``E_wave``: the same kinetic energy plus the potential energy of the water column heights
+  H(x) that the mesh sees (the P0 water fraction φ = (ρ_c − ρ_a)/(ρ_w − ρ_a) summed up each
+  column of cells): ½ ρ g ∫ (H² − H̄²) dx. Particles that crowd or spread inside the water do
+  not change it (φ = 1 there); Σ m g y counts them, since every particle has the same mass;
+* ``crowding = (E − E_wave) − (E − E_wave)(0)``: the part of E/E0 that is only the particles
+  redistributing inside the water, not the wave;
+* ``a1``: the amplitude of the fundamental, the projection of H(x) − H̄ onto cos(kx), which
+  the second harmonic does not leak into;
 * ``scatter``: the particle-velocity scatter about the mesh field, rms over the water
   particles of |u_p − ũ(x_p)| over the rms of |ũ(x_p)| (FLIP noise: it must not grow).
 
 and writes into ``--out`` (default ``validation/out/dissipation``) ``dissipation.json`` (per
-variant and resolution: the energy loss after 4 periods, the period and the decay of a1 from a
-damped-cosine fit, the amplitude ratio of a1 after 4 periods, the COM part, the scatter at the
-start and end, wall time and steps; per variant the observed convergence rate of the loss,
-log2(loss_coarse / loss_medium) and log2(loss_medium / loss_fine)) and ``dissipation.png``.
+variant and resolution: both energy losses after 4 periods, the crowding part, the period and
+the decay of a1 from a damped-cosine fit, the amplitude ratio of a1 after 4 periods, the
+scatter at the start and end, wall time and steps; per variant the observed convergence rate
+of each loss, log2(loss_coarse / loss_medium) and log2(loss_medium / loss_fine)) and
+``dissipation.png``.
 
-Cost: the fine runs are Table 1 (15 000 steps, about 5 min each on two cores); the medium and
-coarse ones take about 30 s and 5 s.
+A run that blows up (the guard stops it) is recorded with ``status = "failed"``, its reason,
+and the figures up to then. Cost: the fine runs are Table 1 (15 000 steps, about 5 min each
+on two cores); the medium and coarse ones take about 1 min and 10 s.
 
     python validation/dissipation.py                          # all variants, all resolutions
     python validation/dissipation.py --levels coarse,medium   # a quicker look
@@ -46,9 +52,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from wavetank import Simulation, load_case
+from wavetank.model import BlowUpError
 from wavetank.diagnostics.analysis import fit_standing_wave, standing_wave_omega
-from wavetank.diagnostics.gauges import surface_profile
-from wavetank.output.timeseries import read_csv_series
+from wavetank.diagnostics.energy import water_energy
 from wavetank.particles.state import WATER
 from wavetank.simulation import Every
 from wavetank.transfer.m2p_kernels import interpolate_at_particles
@@ -56,12 +62,17 @@ from wavetank.transfer.m2p_kernels import interpolate_at_particles
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "cases" / "standing_wave.toml"
 
-#: the registered transfers (issue #5 item 1): the paper's as printed, and the two variants
-#: wavetank adds behind the same interface
+#: the registered transfers (issue #5 item 1): the paper's as printed and the two variants
+#: wavetank adds behind the same interface, with and without particle shifting
 VARIANTS = {
     "paper": ["transfer.weighting=unweighted", "transfer.vertex_weighting=area"],
     "mass": ["transfer.weighting=mass", "transfer.vertex_weighting=area"],
     "mass_vmass": ["transfer.weighting=mass", "transfer.vertex_weighting=mass"],
+    # the same with particle shifting (wavetank.particles.shifting, τ = 0.1 s)
+    "paper_shift": ["transfer.weighting=unweighted", "transfer.vertex_weighting=area",
+                    "particles.shift_time=0.1"],
+    "mass_shift": ["transfer.weighting=mass", "transfer.vertex_weighting=area",
+                   "particles.shift_time=0.1"],
 }
 LEVELS = {
     "coarse": (20, 10, 0.08, 0.004),
@@ -72,33 +83,42 @@ PAPER = {"energy_loss_after_4_periods": 0.40, "period_theory_s": 3.737}
 
 
 class Recorder:
-    """Samples a1, the water particles' mean height and the velocity scatter of a running Model."""
+    """Samples the energies, a1 and the velocity scatter of a running Model."""
 
     def __init__(self, case, sample: float, dt: float):
         self.k = case.initial.wavenumber(case.domain.length)
         self.L = case.domain.length
-        self.d = case.initial.depth
+        self.nx = case.mesh.nx
+        self.fluid = case.fluid
         self.every = Every(max(1, int(round(sample / dt))))
-        self.rows: list[tuple[float, float, float, float]] = []
+        self.rows: list[tuple] = []
 
     def __call__(self, model) -> None:
-        p = model.particles
-        water = p.phase[: p.n] == WATER
-        x, eta = surface_profile(p, 0.0, self.L, 0.1, 1.0, self.d)
-        a1 = 2.0 * np.trapezoid(eta * np.cos(self.k * x), x) / self.L
-        ybar = float(p.pos[: p.n][water, 1].mean())
+        p, mesh, fl = model.particles, model.mesh, self.fluid
+        water = p.phase == WATER
+        e = water_energy(p, fl.rho_water, fl.gravity, self.L)
+        # the water column heights the mesh sees (structured mesh: nx columns of cells)
+        f = model.transfer.to_mesh(p, mesh)
+        phi = np.clip((f.rho - fl.rho_air) / (fl.rho_water - fl.rho_air), 0.0, 1.0)
+        dx = self.L / self.nx
+        col = np.minimum((mesh.centroids[:, 0] / dx).astype(np.int64), self.nx - 1)
+        H = np.bincount(col, weights=phi * mesh.areas, minlength=self.nx) / dx
+        Hbar = H.mean()
+        pe_wave = 0.5 * fl.rho_water * fl.gravity * dx * float(np.sum(H * H - Hbar * Hbar))
+        xc = (np.arange(self.nx) + 0.5) * dx
+        a1 = 2.0 * float(np.sum((H - Hbar) * np.cos(self.k * xc))) * dx / self.L
         scatter = float("nan")
         if model.last is not None and model.last.cell_u is not None:
             vu = model.averager(model.last.cell_u, model.wall_velocity,
                                 model.last.cell_rho if model.vertex_mass_weighted else None)
             ui = np.empty((p.n, 2))
-            interpolate_at_particles(p.pos[: p.n], p.cell[: p.n], model.mesh.inverse_maps,
-                                     model.mesh.triangles, model.last.cell_u, vu, ui)
-            dev = p.vel[: p.n][water] - ui[water]
+            interpolate_at_particles(p.pos, p.cell, mesh.inverse_maps, mesh.triangles,
+                                     model.last.cell_u, vu, ui)
+            dev = p.vel[water] - ui[water]
             ref = math.sqrt(np.mean(np.sum(ui[water] ** 2, axis=1)))
             if ref > 0:
                 scatter = math.sqrt(np.mean(np.sum(dev ** 2, axis=1))) / ref
-        self.rows.append((model.time, a1, ybar, scatter))
+        self.rows.append((model.time, e["kinetic"], e["potential"], pe_wave, a1, scatter))
 
 
 def run_one(variant: str, level: str, out: Path, overrides: list[str], sample: float) -> dict:
@@ -112,30 +132,34 @@ def run_one(variant: str, level: str, out: Path, overrides: list[str], sample: f
     rec(sim.model)                                   # t = 0, before the first step
     sim.add_callback(rec.every, rec)
     t0 = time.perf_counter()
-    s = sim.run()
+    try:
+        s = sim.run()
+    except BlowUpError as err:             # a variant that blows up is a result too
+        s = {"status": "failed", "reason": str(err).splitlines()[0],
+             "steps": sim.model.n_steps, "particles": sim.model.particles.n}
     wall = time.perf_counter() - t0
-    t, a1, ybar, scatter = (np.array(c) for c in zip(*rec.rows))
-    cols, e = read_csv_series(out / "energy.csv")
-    te = e[:, 0]
-    E = e[:, cols.index("total")]                    # already over E0 (the potential budget)
+    t, ke, pe, pe_wave, a1, scatter = (np.array(c) for c in zip(*rec.rows))
     a, L, g = case.initial.amplitude, case.domain.length, case.fluid.gravity
-    rho = case.fluid.rho_water
-    E0 = rho * g * a * a * L / 4.0
-    mass = rho * case.initial.depth * L              # the water's mass per metre width
-    com = mass * g * (ybar - ybar[0]) / E0
+    E0 = case.fluid.rho_water * g * a * a * L / 4.0
+    E = (ke + pe) / E0
+    E_wave = (ke + pe_wave) / E0
+    crowding = (E - E_wave) - (E[0] - E_wave[0])
     omega = standing_wave_omega(rec.k, case.initial.depth, g)
     T = 2.0 * math.pi / omega
     fit = fit_standing_wave(t, a1, omega)
-    i4 = int(np.argmin(np.abs(te - 4.0 * T)))
     j4 = int(np.argmin(np.abs(t - 4.0 * T)))
-    loss = float(E[0] - E[i4]) / float(E[0])
+    if s["status"] != "completed":
+        fit = dict.fromkeys(fit, float("nan"))
+        j4 = len(t) - 1
     return {
         "variant": variant, "level": level, "cells": [nx, ny], "particle_spacing": dxp, "dt": dt,
-        "status": s.get("status"), "steps": s.get("steps"), "particles": s.get("particles"),
+        "status": s.get("status"), "reason": s.get("reason"), "steps": s.get("steps"),
+        "particles": s.get("particles"),
         "wall_seconds": wall,
-        "energy_loss_after_4_periods": loss,
-        "com_part_after_4_periods": float(com[j4]),
-        "energy_loss_after_4_periods_without_com": loss + float(com[j4]) / float(E[0]),
+        "t_4_periods": float(t[j4]),
+        "energy_loss_after_4_periods": float(1.0 - E[j4] / E[0]),
+        "wave_energy_loss_after_4_periods": float(1.0 - E_wave[j4] / E_wave[0]),
+        "crowding_part_after_4_periods": float(crowding[j4]),
         "a1_period": fit["period"], "period_theory": T,
         "a1_period_error": fit["period"] / T - 1.0,
         "a1_decay_rate_per_s": fit["decay_rate"],
@@ -144,22 +168,22 @@ def run_one(variant: str, level: str, out: Path, overrides: list[str], sample: f
         "scatter_first": float(scatter[1]) if scatter.size > 1 else float("nan"),
         "scatter_last": float(scatter[-1]),
         "scatter_max": float(np.nanmax(scatter)),
-        "series": {"t": t.tolist(), "a1": a1.tolist(), "com": com.tolist(),
-                   "scatter": scatter.tolist(), "t_energy": te.tolist(), "E": E.tolist()},
+        "series": {"t": t.tolist(), "E": E.tolist(), "E_wave": E_wave.tolist(),
+                   "crowding": crowding.tolist(), "a1": a1.tolist(),
+                   "scatter": scatter.tolist()},
     }
 
 
 def rates(results: dict) -> dict:
-    """Observed convergence rate of the energy loss per variant (halving h each level)."""
+    """Observed convergence rate of each energy loss per variant (halving h each level)."""
     out = {}
     for v, per in results.items():
         order = [lv for lv in LEVELS if lv in per]
         r = {}
-        for a, b in zip(order, order[1:]):
-            la = per[a]["energy_loss_after_4_periods"]
-            lb = per[b]["energy_loss_after_4_periods"]
-            r[f"{a}_to_{b}"] = (math.log2(abs(la) / abs(lb))
-                                if la != 0 and lb != 0 and la * lb > 0 else None)
+        for key in ("energy_loss_after_4_periods", "wave_energy_loss_after_4_periods"):
+            for a, b in zip(order, order[1:]):
+                la, lb = per[a][key], per[b][key]
+                r[f"{key}:{a}_to_{b}"] = (math.log2(la / lb) if la * lb > 0 else None)
         out[v] = r
     return out
 
@@ -172,13 +196,13 @@ def figure(results: dict, path: Path) -> None:
         for lv, r in per.items():
             s = r["series"]
             kw = dict(color=f"C{i}", ls=styles[lv], label=f"{v} {lv}")
-            axs[0, 0].plot(s["t_energy"], s["E"], **kw)
+            axs[0, 0].plot(s["t"], s["E_wave"], **kw)
             axs[0, 1].plot(s["t"], s["a1"], **kw)
-            axs[1, 0].plot(s["t"], s["com"], **kw)
+            axs[1, 0].plot(s["t"], s["crowding"], **kw)
             axs[1, 1].plot(s["t"], s["scatter"], **kw)
-    axs[0, 0].set(ylabel="E / E0 (water particles)", title="energy")
-    axs[0, 1].set(ylabel="a1 (m)", title="fundamental amplitude of η(x)")
-    axs[1, 0].set(ylabel="M g Δȳ / E0", title="particles' mean-height drift (in E / E0)")
+    axs[0, 0].set(ylabel="E_wave / E0", title="wave energy (kinetic + column potential)")
+    axs[0, 1].set(ylabel="a1 (m)", title="fundamental amplitude of H(x)")
+    axs[1, 0].set(ylabel="(E − E_wave) / E0, from 0", title="particle crowding in E / E0")
     axs[1, 1].set(ylabel="rms |u_p − ũ| / rms |ũ|", title="velocity scatter (water)",
                   yscale="log")
     for ax in axs.flat:
@@ -209,8 +233,9 @@ def main(argv=None) -> int:
                 ap.error(f"unknown level {lv!r}; known: {', '.join(LEVELS)}")
             r = run_one(v, lv, out / v / lv, args.overrides, args.sample)
             results.setdefault(v, {})[lv] = r
-            print(f"{v:11s} {lv:6s} loss {r['energy_loss_after_4_periods']:+.4f} "
-                  f"(COM part {r['com_part_after_4_periods']:+.4f})  a1 period "
+            print(f"{v:11s} {lv:6s} loss {r['energy_loss_after_4_periods']:+.4f}, wave "
+                  f"{r['wave_energy_loss_after_4_periods']:+.4f} (crowding "
+                  f"{r['crowding_part_after_4_periods']:+.4f})  a1 period "
                   f"{r['a1_period']:.4f} s ({100 * r['a1_period_error']:+.2f}%)  a1 ratio "
                   f"{r['a1_amplitude_ratio_after_4_periods']:.4f}  scatter "
                   f"{r['scatter_first']:.3g} → {r['scatter_last']:.3g}  "

@@ -127,7 +127,8 @@ def build_model(case: Case, mesh=None) -> Model:
                   pressure_method=case.solver.pressure_method,
                   superlu_refactor_every=1 if motion is not None else 20,
                   volume_correction_time=case.solver.volume_correction_time,
-                  damping=_damping(case), vertex_weighting=case.transfer.vertex_weighting)
+                  damping=_damping(case), vertex_weighting=case.transfer.vertex_weighting,
+                  shift_time=case.particles.shift_time)
     if motion is not None:
         if case.wavemaker.zone_length is not None:
             from .mesh.moving import PistonStretch

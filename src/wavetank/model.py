@@ -16,6 +16,8 @@ t^{n+1} is this fixed sequence (DESIGN §1):
 8. move mesh   a piston moves to X(t^{n+1}); the mesh stretches with it (geometry refreshed)
 9. advect      Ralston RK3 through the end-of-step interpolant (Eq. 11), walking each particle
                from its cell on the moved mesh; air leaving the open top is removed
+9b. shift      with particles.shift_time: particles (not velocities) move down the gradient
+               of their P1 density excess, so they stay evenly spread (particles/shifting.py)
 10. reseed     cells at the open top that run short of particles get air (counted)
 
 With a wavemaker the piston's velocity U(t^{n+1}) enters as h·n in Eq. 8 and as the normal
@@ -75,7 +77,7 @@ class Model:
                  reseed=None, rho_air: float = 1.0, pressure_refactor_every: int | None = 1,
                  pressure_method: str = "auto", superlu_refactor_every: int = 1,
                  volume_correction_time: float = 0.0, damping=None,
-                 vertex_weighting: str = "area"):
+                 vertex_weighting: str = "area", shift_time: float = 0.0):
         self.mesh = mesh
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
@@ -110,6 +112,11 @@ class Model:
             self._piston_edges = np.flatnonzero(mesh.boundary_edge_tags == self.piston_tag)
         self.reseed = reseed            # None or (n_min, n_max, rng)
         self.volume_correction_time = float(volume_correction_time)
+        self.shifter = None
+        if shift_time > 0.0:
+            from .particles.shifting import ParticleShifter
+            self.shifter = ParticleShifter(mesh, dirichlet, self.is_open, particles.area,
+                                           shift_time, method=pressure_method)
         self.damping = damping           # None or (x_start, x_end, σ_max): the far-end zone
         self.rho_air = float(rho_air)
         self.created = {WATER: 0, AIR: 0}     # particles added / removed, per phase
@@ -199,6 +206,7 @@ class Model:
         self.transfer.to_particles(parts, mesh, f.u, vu_old, u_new, vu_new)
         t0 = tm.add("to_particles", t0)
         # 8. the mesh follows the piston
+        moved = False
         if self.stretch is not None:
             # a uniform stretch scales every area by the same factor: the mass matrix's
             # factorisation and the area-weighted vertex averages stay valid. A zone stretch
@@ -207,6 +215,7 @@ class Model:
             # normals: the piston stays vertical and the zone's bed and top are flat)
             X = float(self.wavemaker.position(self.time + dt))
             X_before = self.stretch.X
+            moved = X != X_before
             try:
                 scale = self.stretch.move_to(X)
             except MeshError as err:
@@ -226,6 +235,12 @@ class Model:
                    mesh.nodes, u_new, vu_new, dt, self.is_open, status)
         self._handle_status(status)
         t0 = tm.add("advect", t0)
+        # 9b. particle shifting: spread crowded particles out (positions only)
+        if self.shifter is not None:
+            if moved:
+                self.shifter.refresh_geometry()
+            self._handle_status(self.shifter(parts, self.averager, len(self.wall_velocity), dt))
+            t0 = tm.add("shift", t0)
         # 10. reseeding at the open top
         if self.reseed is not None:
             n_min, n_max, rng = self.reseed

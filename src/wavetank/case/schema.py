@@ -124,6 +124,9 @@ class Initial(_Table):
 
 class Particles(_Table):
     spacing: float = Field(gt=0, description="lattice spacing Δx_p of the seeded particles (m)")
+    shift_time: float = Field(0.0, ge=0, description="particle shifting: τ (s) over which "
+                              "crowded or sparse particles are spread out again (positions "
+                              "only; see wavetank.particles.shifting); 0: off")
 
 
 class Transfer(_Table):

@@ -117,6 +117,16 @@ class PressureSolver:
         self.iterations = 0
         return self._lu.solve(b)
 
+    def factorise(self, rho_cell: np.ndarray, dt: float) -> None:
+        """Factorise the matrix for (ρ, Δt) and keep it, for ``apply_inverse``."""
+        self._factor(self.matrix(rho_cell, dt))
+
+    def apply_inverse(self, b: np.ndarray) -> np.ndarray:
+        """x = K⁻¹ b with the kept factorisation (Dirichlet rows of b set to 0 first)."""
+        b = b.copy()
+        b[self.dirichlet] = 0.0
+        return self._lu.solve(b)
+
     def _pcg(self, K, b, x0):
         """Preconditioned CG with the kept factorisation; (None, it) if it does not converge."""
         lu = self._lu

@@ -44,17 +44,35 @@ def advect_rk3(pos, cell, imap, nbr, tri, nodes, cu, vu, dt, is_open, status):
                                  imap, nbr, tri, nodes, cu, vu)
         xn = x + dt * (2.0 * k1x + 3.0 * k2x + 4.0 * k3x) / 9.0
         yn = y + dt * (2.0 * k1y + 3.0 * k2y + 4.0 * k3y) / 9.0
-        c, s, t = walk(xn, yn, c3, imap, nbr, MAX_STEPS)
-        st = 0
-        if s == HIT_BOUNDARY:
-            if is_open[t]:
-                st = 1
-            else:
-                xn, yn = clamp_into(imap, tri, nodes, c, xn, yn)
-                st = 2
-        elif s != FOUND:
-            st = 3
-        pos[p, 0] = xn
-        pos[p, 1] = yn
-        cell[p] = c
-        status[p] = st
+        _land(p, xn, yn, c3, pos, cell, imap, nbr, tri, nodes, is_open, status)
+
+
+@inline
+def _land(p, xn, yn, c_guess, pos, cell, imap, nbr, tri, nodes, is_open, status):
+    """Locate the particle's new position from ``c_guess`` and store it with its status."""
+    c, s, t = walk(xn, yn, c_guess, imap, nbr, MAX_STEPS)
+    st = 0
+    if s == HIT_BOUNDARY:
+        if is_open[t]:
+            st = 1
+        else:
+            xn, yn = clamp_into(imap, tri, nodes, c, xn, yn)
+            st = 2
+    elif s != FOUND:
+        st = 3
+    pos[p, 0] = xn
+    pos[p, 1] = yn
+    cell[p] = c
+    status[p] = st
+
+
+@jit_parallel
+def displace(pos, cell, imap, nbr, tri, nodes, cu, vu, is_open, status):
+    """Moves every particle by the displacement field ũ(x_p) (one stage: the field is a small
+    fraction of a cell), with the statuses of ``advect_rk3``."""
+    n = pos.shape[0]
+    for p in prange(n):
+        x = pos[p, 0]
+        y = pos[p, 1]
+        dx, dy, c = _velocity(x, y, cell[p], imap, nbr, tri, nodes, cu, vu)
+        _land(p, x + dx, y + dy, c, pos, cell, imap, nbr, tri, nodes, is_open, status)

@@ -1,0 +1,101 @@
+"""Particle shifting: move the particles (never their velocities) so that they stay evenly spread.
+
+Why. The velocity interpolant (P0 cell values, vertex averages, sub-triangles) is not
+divergence free inside a cell. In an oscillating flow the particles therefore drift into layers
+at the mesh scale: the drift is rectified, so it grows over the run. On the reduced standing wave
+(40 × 20 cells, Δx_p = 0.05 m, Δt = 0.005 s, 4 periods) the water particles' count in
+0.25 m bands alternates by ±4 to ±10% near the surface, and the water's volume as the mesh sees
+it falls 0.9% (at Δt = 0.01 s: 2.3%). Each particle carries a fixed mass in the energy, so the
+crowding reads as lost potential energy.
+
+What. Every step, the particles' density is measured on the vertices with P1 hat weights,
+n_v = Σ_p λ_v(x_p), against the seeded density m_v = (Σ_{c∋v} A_c / 3) / A_p. A Poisson problem
+on the pressure's P1 space,
+
+    ∫ ∇ψ·∇q = θ Σ_v (n_v − m_v) A_p q_v,      θ = min(1, Δt / τ)   (``particles.shift_time`` τ)
+
+with ∂ψ/∂n = 0 on the walls and ψ = 0 where the pressure is 0 (the open top; a closed tank
+removes the mean of the right-hand side and pins one node), gives the displacement δ = −∇ψ.
+Its divergence is θ (n/m − 1): over the time τ crowded vertices spread out and sparse ones
+fill in. The cell gradients of ψ are vertex-averaged with the walls' normal component removed
+(as for the velocity) and carried to the particles by the velocity interpolant, so no particle
+is pushed through a wall. Air and water are counted together: the free surface moves only
+where the water itself is crowded or sparse.
+
+The matrix is the pressure matrix with ρ = 1 and Δt = 1: it is factorised once, and again
+after each move of the mesh (piston). Cost per step: one P1 scatter, one back-substitution, one
+gradient and one single-stage move of every particle.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..fem import PressureSolver, cell_gradient
+from ..jit import jit
+from .kernels.advect import displace
+
+
+@jit
+def p1_counts(pos, cell, imap, tri, n_nodes):
+    """n_v = Σ_p λ_v(x_p): the particles' count on each vertex with P1 hat weights."""
+    out = np.zeros(n_nodes)
+    for p in range(pos.shape[0]):
+        c = cell[p]
+        dx = pos[p, 0] - imap[c, 0]
+        dy = pos[p, 1] - imap[c, 1]
+        l1 = imap[c, 2] * dx + imap[c, 3] * dy
+        l2 = imap[c, 4] * dx + imap[c, 5] * dy
+        out[tri[c, 0]] += 1.0 - l1 - l2
+        out[tri[c, 1]] += l1
+        out[tri[c, 2]] += l2
+    return out
+
+
+class ParticleShifter:
+    def __init__(self, mesh, dirichlet: np.ndarray, is_open: np.ndarray, particle_area: float,
+                 relax_time: float, method: str = "auto"):
+        if not relax_time > 0:
+            raise ValueError(f"particles.shift_time = {relax_time}: must be > 0 (0 switches "
+                             "shifting off)")
+        self.mesh = mesh
+        self.dirichlet = np.asarray(dirichlet, dtype=np.int64)
+        self.closed = not bool(np.any(is_open))
+        self.is_open = is_open
+        self.area = float(particle_area)
+        self.tau = float(relax_time)
+        # the pressure matrix with ρ = 1, Δt = 1, factorised now and after every mesh move
+        # (a direct solve each step, so a restart repeats the run bit for bit)
+        self.solver = PressureSolver(mesh, self.dirichlet, method=method)
+        self._ones = np.ones(mesh.n_cells)
+        self.refresh_geometry()
+        self.last_displacement = 0.0     # the largest |δ| of the last step (m)
+
+    def refresh_geometry(self) -> None:
+        """Call after the mesh nodes move."""
+        m = self.mesh
+        self.solver.refresh_geometry()
+        self.solver.factorise(self._ones, 1.0)
+        self.seeded = np.bincount(m.triangles.ravel(), weights=np.repeat(m.areas / 3.0, 3),
+                                  minlength=m.n_nodes) / self.area
+
+    def rhs(self, particles, theta: float) -> np.ndarray:
+        m = self.mesh
+        n = p1_counts(particles.pos, particles.cell, m.inverse_maps, m.triangles, m.n_nodes)
+        b = theta * (n - self.seeded) * self.area
+        if self.closed:
+            # the walls admit no net expansion: remove the mean (weighted like the volume)
+            b -= np.sum(b) * self.seeded / np.sum(self.seeded)
+        return b
+
+    def __call__(self, particles, averager, n_wall_tags: int, dt: float) -> np.ndarray:
+        """Moves ``particles`` in place; returns the advection statuses (open top: 1)."""
+        m = self.mesh
+        theta = min(1.0, dt / self.tau)
+        psi = self.solver.apply_inverse(self.rhs(particles, theta))
+        d = np.ascontiguousarray(-cell_gradient(psi, m.triangles, m.shape_gradients))
+        vd = averager(d, np.zeros((n_wall_tags, 2)), None)
+        self.last_displacement = float(np.sqrt(np.max(np.sum(vd * vd, axis=1)))) if len(vd) else 0.0
+        status = np.empty(particles.n, dtype=np.int64)
+        displace(particles.pos, particles.cell, m.inverse_maps, m.neighbours, m.triangles,
+                 m.nodes, d, vd, self.is_open, status)
+        return status
