@@ -167,3 +167,19 @@ def test_health_kernels_match_numpy():
     assert p == int(np.argmax(speeds)) and v2 == speeds.max()
     assert fastest(np.zeros((0, 2))) == (0.0, -1)
     assert fastest(np.zeros((3, 2)))[1] == 0                 # all at rest: any row, not -1
+
+
+@pytest.mark.parametrize("kind", MESH_KINDS)
+def test_mass_weighted_projection_keeps_a_uniform_field_and_equals_eq12_for_uniform_rho(kind):
+    from wavetank.fem import GradientProjector
+    mesh = make_mesh(kind)
+    proj = GradientProjector(mesh)
+    rng = np.random.default_rng(2)
+    rho = np.where(rng.uniform(size=mesh.n_cells) < 0.5, 1000.0, 1.0)
+    g = np.tile([0.0, -9.81], (mesh.n_cells, 1))
+    # hydrostatic balance: (1/ρ)∇p = g in every cell whatever ρ is; the projection keeps it
+    expected = np.tile([0.0, -9.81], (mesh.n_nodes, 1))
+    np.testing.assert_allclose(proj.project(g, weight=rho), expected, atol=1e-9)
+    v = rng.normal(size=(mesh.n_cells, 2))
+    uniform = np.full(mesh.n_cells, 7.0)
+    np.testing.assert_allclose(proj.project(v, weight=uniform), proj.project(v), atol=1e-10)

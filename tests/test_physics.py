@@ -116,3 +116,29 @@ def test_volume_correction_stops_the_water_crowding(tmp_path):
         drift[tau] = s["surface_volume_drift"]
     assert drift[0.0] < -0.004                   # the crowding is real ...
     assert abs(drift[1.0]) < 0.25 * abs(drift[0.0])   # ... and the correction removes most of it
+
+
+@pytest.mark.parametrize("scheme, extra", [
+    ("pic_flip_adjoint", []),
+    ("xpic_adjoint", ["solver.projection_weighting=mass"]),
+])
+def test_reduced_standing_wave_adjoint_transfers_never_gain_energy(tmp_path, scheme, extra):
+    """The adjoint transfers (with particle shifting, τ = 0.1 s) on the reduced Table 1 for two
+    periods. Their particle → mesh step is the transpose of the interpolant, so the transfers
+    alone cannot create energy: the water's energy must not rise above its start (1% for the
+    sampling of a sloshing tank) and must keep most of it. Measured: E(2T) = 0.907 and 0.937,
+    largest E 1.002 and 1.000, period +2.0% and +2.4% (coarse mesh)."""
+    T = standing_wave_period(2 * math.pi / 20.0, 5.0)
+    case = load_case(None, [f"transfer.scheme={scheme}", "particles.shift_time=0.1",
+                            f"time.end={round(2.05 * T, 3)}", "output.fields_interval=1000",
+                            "output.particles_interval=1000", "output.plots=false",
+                            "output.progress=false", *extra])
+    s = Simulation(case, tmp_path).run()
+    assert s["status"] == "completed"
+    assert s["particles_water"] == s["particles_water_initial"]
+    cols, data = read_csv_series(tmp_path / "energy.csv")
+    e = dict(zip(cols, data.T))
+    i2 = int(np.argmin(np.abs(e["t"] - 2 * T)))
+    assert np.max(e["total"]) < 1.01
+    assert 0.85 < e["total"][i2] < 1.0
+    assert abs(s["period_measured"] / T - 1) < 0.04

@@ -91,3 +91,38 @@ def test_mass_weighted_vertex_average_matches_its_definition_and_takes_the_water
     water_u = np.where((rho > 500)[:, None], 1.0, -1.0) * np.array([1.0, 0.0])
     assert np.all(av(water_u, still, rho)[surface, 0] > 0.99)     # water +1, air −1
     assert np.all(np.abs(av(water_u, still)[surface, 0]) < 0.5)   # by area: about their mean
+
+
+def test_adjoint_transfer_is_the_transpose_of_the_interpolant():
+    """pic_flip_adjoint: Σ_p m_p u_p·ũ(x_p) = Σ_c U_c·(Gᵀ m u)_c for any cell field U, with ũ
+    the interpolant of U through area-weighted vertex averages (no wall conditions), and the
+    same for the mass (Gᵀ m) and weight (Gᵀ 1) sums."""
+    from wavetank.mesh.structured import rectangle_mesh
+    from wavetank.particles import Particles
+    from wavetank.particles.seeding import initial_cells
+    from wavetank.transfer.m2p_kernels import interpolate_at_particles
+    from wavetank.transfer.pic_flip import adjoint_cell_sums, area_averaging
+    mesh = rectangle_mesh(2.0, 1.0, 8, 5)
+    rng = np.random.default_rng(11)
+    n = 900
+    pos = np.ascontiguousarray(rng.uniform([0.01, 0.01], [1.99, 0.99], size=(n, 2)))
+    cell = initial_cells(mesh, pos)
+    rho = np.where(rng.uniform(size=n) < 0.5, 1000.0, 1.0)
+    vel = rng.normal(size=(n, 2))
+    phase = np.where(rho > 2, WATER, AIR).astype(np.int8)
+    parts = Particles(pos=pos, vel=vel, rho=rho, phase=phase, cell=cell, area=1e-3)
+    count, mass, mom, weight = adjoint_cell_sums(parts, mesh)
+    U = rng.normal(size=(mesh.n_cells, 2))
+    ui = np.empty((n, 2))
+    interpolate_at_particles(pos, cell, mesh.inverse_maps, mesh.triangles, U,
+                             area_averaging(mesh) @ U, ui)
+    lhs = np.sum(rho[:, None] * vel * ui)
+    assert np.sum(U * mom) == pytest.approx(lhs, rel=1e-12)
+    s = rng.normal(size=mesh.n_cells)
+    si = np.empty((n, 2))
+    S = np.stack([s, s], axis=1)
+    interpolate_at_particles(pos, cell, mesh.inverse_maps, mesh.triangles, S,
+                             area_averaging(mesh) @ S, si)
+    assert np.sum(s * mass) == pytest.approx(np.sum(rho * si[:, 0]), rel=1e-12)
+    assert np.sum(s * weight) == pytest.approx(np.sum(si[:, 0]), rel=1e-12)
+    assert count.sum() == n and weight.sum() == pytest.approx(n, rel=1e-12)

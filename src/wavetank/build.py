@@ -128,7 +128,8 @@ def build_model(case: Case, mesh=None) -> Model:
                   superlu_refactor_every=1 if motion is not None else 20,
                   volume_correction_time=case.solver.volume_correction_time,
                   damping=_damping(case), vertex_weighting=case.transfer.vertex_weighting,
-                  shift_time=case.particles.shift_time)
+                  shift_time=case.particles.shift_time,
+                  projection_weighting=case.solver.projection_weighting)
     if motion is not None:
         if case.wavemaker.zone_length is not None:
             from .mesh.moving import PistonStretch

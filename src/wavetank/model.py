@@ -9,7 +9,8 @@ t^{n+1} is this fixed sequence (DESIGN §1):
 2. to_mesh     P0 projection of ρ and u (Eqs. 4–5); empty cells take their neighbours' mean
 3. u*          u* = u^n + Δt g (Eq. 7)
 4. pressure    Δt ∫ (1/ρ)∇p·∇q = ∫ u*·∇q − ∮ h·n q, P1, p = 0 on Dirichlet nodes (Eq. 8)
-5. project     r = L2 projection of (1/ρ)∇p onto continuous P1 (Eq. 12), or r = (1/ρ)∇p if off
+5. project     r = L2 projection of (1/ρ)∇p onto continuous P1 (Eq. 12; ρ-weighted with
+               solver.projection_weighting = "mass"), or r = (1/ρ)∇p if off
 6. correct     u^{n+1} = u* − Δt r, tested with P0 (Eq. 13): the cell mean of r
 7. to_particles vertex averaging (by area, or by mass: transfer.vertex_weighting) + wall
                conditions, sub-element interpolant, PIC/FLIP (Eq. 10)
@@ -77,12 +78,17 @@ class Model:
                  reseed=None, rho_air: float = 1.0, pressure_refactor_every: int | None = 1,
                  pressure_method: str = "auto", superlu_refactor_every: int = 1,
                  volume_correction_time: float = 0.0, damping=None,
-                 vertex_weighting: str = "area", shift_time: float = 0.0):
+                 vertex_weighting: str = "area", shift_time: float = 0.0,
+                 projection_weighting: str = "volume"):
         self.mesh = mesh
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
         self.transfer = transfer
         self.project_gradient = bool(project_gradient)
+        if projection_weighting not in ("volume", "mass"):
+            raise ValueError(f"solver.projection_weighting = {projection_weighting!r}: use "
+                             "'volume' or 'mass'")
+        self.projection_mass = projection_weighting == "mass"
         self.is_open = np.array([name in open_boundaries for name in mesh.boundary_names])
         if self.is_open.any():
             dirichlet = np.unique(np.concatenate(
@@ -104,6 +110,8 @@ class Model:
                              "'mass'")
         self.vertex_mass_weighted = vertex_weighting == "mass"
         self.wall_velocity = np.zeros((len(mesh.boundary_names), 2))
+        if hasattr(transfer, "bind"):
+            transfer.bind(self.averager, self.wall_velocity)
         self.wavemaker = wavemaker
         self.piston_tag = mesh.tag(piston_tag)
         self.stretch = None
@@ -195,7 +203,7 @@ class Model:
         # 5.–6. gradient (projected, Eq. 12) and correction (Eq. 13)
         grad = cell_gradient(p, mesh.triangles, mesh.shape_gradients) / f.rho[:, None]
         if self.project_gradient:
-            r = self.projector.project(grad)
+            r = self.projector.project(grad, weight=f.rho if self.projection_mass else None)
             r_cell = vertex_mean(r, mesh.triangles)
         else:
             r_cell = grad

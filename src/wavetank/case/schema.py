@@ -132,7 +132,7 @@ class Particles(_Table):
 class Transfer(_Table):
     """Particle ↔ mesh transfer, chosen by name from the registry in ``wavetank.transfer``."""
 
-    scheme: Literal["pic_flip"] = "pic_flip"
+    scheme: Literal["pic_flip", "pic_flip_adjoint", "xpic_adjoint"] = "pic_flip"
     pic_fraction: float = Field(0.02, ge=0.0, le=1.0, description="α in Eq. 10")
     weighting: Literal["unweighted", "mass"] = Field(
         "mass", description="P0 velocity fit: 'mass' (ρ-weighted: cell momentum / cell mass; "
@@ -147,6 +147,10 @@ class Transfer(_Table):
 
 class Solver(_Table):
     project_gradient: bool = Field(True, description="Eq. 12: L2-project (1/ρ)∇p onto P1")
+    projection_weighting: Literal["volume", "mass"] = Field(
+        "volume", description="Eq. 12's inner product: 'volume' (as printed) or 'mass' "
+        "(ρ-weighted: ∫ ρ r·s = ∫ ∇p·s, so the water's correction is not mixed with the "
+        "air's at the surface; refactorised each step)")
     pressure_method: Literal["auto", "banded", "superlu"] = Field(
         "auto", description="pressure factorisation: 'banded' (Cholesky after a reverse "
         "Cuthill–McKee ordering: Table 2 3.3 ms, Table 1 1.7 ms per factor + solve), "

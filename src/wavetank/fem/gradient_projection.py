@@ -65,7 +65,15 @@ class GradientProjector:
             self._lu = spla.splu(M.tocsc(), permc_spec="MMD_AT_PLUS_A")
         self._scale = 1.0
 
-    def project(self, vec_p0: np.ndarray) -> np.ndarray:
+    def project(self, vec_p0: np.ndarray, weight: np.ndarray | None = None) -> np.ndarray:
+        """The L2 projection of ``vec_p0``; with a P0 ``weight`` w (the density), the
+        w-weighted one: ∫ w r · s = ∫ w vec · s, factorised for this w."""
         m = self.mesh
-        rhs = load_p0_test_p1(m.areas, vec_p0, m.triangles, m.n_nodes)
-        return self._lu.solve(rhs) / self._scale
+        if weight is None:
+            rhs = load_p0_test_p1(m.areas, vec_p0, m.triangles, m.n_nodes)
+            return self._lu.solve(rhs) / self._scale
+        rhs = load_p0_test_p1(m.areas, weight[:, None] * vec_p0, m.triangles, m.n_nodes)
+        M = self.pattern.assemble(weight[:, None, None] * mass_elements(m.areas))
+        if self.ordering is not None:
+            return BandedCholesky(self.ordering, M.data).solve(rhs)
+        return spla.splu(M.tocsc(), permc_spec="MMD_AT_PLUS_A").solve(rhs)

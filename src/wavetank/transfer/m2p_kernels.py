@@ -30,3 +30,19 @@ def interpolate_at_particles(pos, cell, imap, tri, cu, vu, out):
         c = cell[p]
         l0, l1, l2 = barycentric(imap, c, pos[p, 0], pos[p, 1])
         out[p, 0], out[p, 1] = interpolate(c, l0, l1, l2, tri, cu, vu)
+
+
+@jit_parallel
+def pic_flip_update_filtered(pos, cell, u, imap, tri, cu_old, vu_old, cu_new, vu_new,
+                             cu_pic, vu_pic, alpha):
+    """Eq. 10 with the PIC part read from its own field (XPIC: a filtered end-of-step field):
+    u_p ← α ũ_pic(x_p) + (1 − α) (u_p + ũ^{n+1}(x_p) − ũ^n(x_p))."""
+    n = pos.shape[0]
+    for p in prange(n):
+        c = cell[p]
+        l0, l1, l2 = barycentric(imap, c, pos[p, 0], pos[p, 1])
+        ox, oy = interpolate(c, l0, l1, l2, tri, cu_old, vu_old)
+        nx, ny = interpolate(c, l0, l1, l2, tri, cu_new, vu_new)
+        px, py = interpolate(c, l0, l1, l2, tri, cu_pic, vu_pic)
+        u[p, 0] = alpha * px + (1.0 - alpha) * (u[p, 0] + nx - ox)
+        u[p, 1] = alpha * py + (1.0 - alpha) * (u[p, 1] + ny - oy)

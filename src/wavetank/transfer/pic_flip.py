@@ -4,10 +4,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 
 from ..jit import get_threads
-from .m2p_kernels import pic_flip_update
-from .p2m_kernels import p0_sums
+from .m2p_kernels import interpolate_at_particles, pic_flip_update, pic_flip_update_filtered
+from .p2m_kernels import adjoint_sums, p0_sums
 
 
 @dataclass
@@ -79,7 +80,86 @@ class PicFlip:
                         mesh.triangles, cu_old, vu_old, cu_new, vu_new, self.alpha)
 
 
-TRANSFERS = {"pic_flip": PicFlip}
+class AdjointPicFlip(PicFlip):
+    """PIC/FLIP whose particle → mesh transfer is the transpose of the mesh → particle one.
+
+    The interpolant writes ũ(x_p) = Σ_c G_pc U_c, with G the sub-element weights composed with
+    the area-weighted vertex averaging. Here the cell velocities are U = (Gᵀ m u) / (Gᵀ m),
+    m_p = ρ_p: every particle gives its momentum to the cells its own interpolation reads from,
+    in the same proportions. The cell density for the pressure is the mean of ρ_p with the same
+    weights, (Gᵀ m) / (Gᵀ 1), which particle crowding does not change."""
+
+    name = "pic_flip_adjoint"
+
+    def __init__(self, pic_fraction: float, rho_fallback: float, weighting: str = "mass"):
+        super().__init__(pic_fraction, rho_fallback, "mass")
+
+    def to_mesh(self, particles, mesh) -> CellFields:
+        count, mass, mom, weight = adjoint_cell_sums(particles, mesh)
+        empty = (count == 0) | ~(weight > 0)
+        rho = mass / np.where(empty, 1.0, weight)
+        u = mom / np.where(mass > 0, mass, 1.0)[:, None]
+        n_empty = int(empty.sum())
+        if n_empty:
+            rho = fill_empty(rho, empty, mesh.neighbours, self.rho_fallback)
+            u = fill_empty(u, empty, mesh.neighbours, 0.0)
+        return CellFields(rho=rho, u=np.ascontiguousarray(u), count=count, n_empty=n_empty)
+
+
+class XpicAdjoint(AdjointPicFlip):
+    """``pic_flip_adjoint`` with XPIC(2) (Hammerquist & Nairn 2017) as its PIC part.
+
+    With the adjoint transfer, S = G P2G (particle values → mesh → particle values) is
+    symmetric in the particles' mass-weighted inner product with eigenvalues in [0, 1]. PIC
+    pulls each particle towards S u: it damps the particle noise (eigenvalues near 0) but also
+    the resolved wave by 1 − λ, which is O((kΔx)²). XPIC(2) pulls towards (2S − S²) u instead,
+    whose defect (1 − λ)² is O((kΔx)⁴) for the resolved wave while the noise is damped as
+    before. On the mesh: U_x = 2 U^{n+1} − P2G(G U^{n+1}), one more interpolation and scatter
+    per step."""
+
+    name = "xpic_adjoint"
+
+    def bind(self, averager, wall_velocity) -> None:
+        """The model's vertex averaging (with its wall conditions) for the filtered field."""
+        self._averager = averager
+        self._wall_velocity = wall_velocity
+
+    def to_particles(self, particles, mesh, cu_old, vu_old, cu_new, vu_new) -> None:
+        ui = np.empty((particles.n, 2))
+        interpolate_at_particles(particles.pos, particles.cell, mesh.inverse_maps,
+                                 mesh.triangles, cu_new, vu_new, ui)
+        _, mass, mom, _ = adjoint_cell_sums(particles, mesh, vel=ui)
+        su = mom / np.where(mass > 0, mass, 1.0)[:, None]
+        cu_x = np.ascontiguousarray(2.0 * cu_new - su)
+        vu_x = self._averager(cu_x, self._wall_velocity, None)
+        pic_flip_update_filtered(particles.pos, particles.cell, particles.vel,
+                                 mesh.inverse_maps, mesh.triangles, cu_old, vu_old, cu_new,
+                                 vu_new, cu_x, vu_x, self.alpha)
+
+
+def area_averaging(mesh) -> sp.csr_matrix:
+    """(n_nodes, n_cells): vertex value = area-weighted mean of the cells around it."""
+    nc = mesh.n_cells
+    inc = sp.csr_matrix((np.repeat(mesh.areas, 3), (mesh.triangles.ravel(),
+                         np.repeat(np.arange(nc), 3))), shape=(mesh.n_nodes, nc))
+    w = np.asarray(inc.sum(axis=1)).ravel()
+    return (sp.diags(1.0 / w) @ inc).tocsr()
+
+
+def adjoint_cell_sums(particles, mesh, vel=None):
+    """Gᵀ applied to the particles' (1, ρ, ρu): per cell the particle count, Σ G ρ, Σ G ρ u
+    (n_cells, 2) and Σ G, with G the interpolant's weights (sub-element weights composed with
+    the area-weighted vertex averaging; the wall conditions are left out)."""
+    oc, ov = adjoint_sums(particles.pos, particles.cell, particles.rho,
+                          particles.vel if vel is None else vel,
+                          mesh.inverse_maps, mesh.triangles, mesh.n_cells, mesh.n_nodes,
+                          get_threads())
+    back = area_averaging(mesh).T @ ov
+    return (oc[:, 0], oc[:, 2] + back[:, 0], oc[:, 3:5] + back[:, 1:3], oc[:, 5] + back[:, 3])
+
+
+TRANSFERS = {"pic_flip": PicFlip, "pic_flip_adjoint": AdjointPicFlip,
+             "xpic_adjoint": XpicAdjoint}
 
 
 def make_transfer(name: str, **kwargs):
