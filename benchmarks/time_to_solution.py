@@ -6,9 +6,11 @@
 Each run is ``wavetank``'s ``Simulation`` on the case exactly as in ``cases/`` (Table 1:
 80 × 40 × 2 cells, 500 000 particles, Δt = 0.001 s, 15 s; Table 2: 500 × 20 × 2 cells, 360 000
 particles, Δt = 0.001 s, 10 s), with the case's own outputs (gauges, energy, snapshots), so the
-wall time is what a user waits. ``table1_adaptive`` is Table 1 with ``time.step = "adaptive"``
-(the step chosen by ``wavetank.timestep``) and the mass-weighted fit it is meant for;
-``table1_mass`` the same fit at the fixed Δt, for comparison. The figures go into the
+wall time is what a user waits. ``table1_adaptive`` is Table 1 as printed with
+``time.step = "adaptive"`` (``wavetank.timestep``; gravity_cfl 0.063, so Δt = 0.01 s) and
+particle shifting (τ = 0.1 s); ``table1_adaptive_50T`` the same for 50 periods (no particle
+snapshots); ``table1_adaptive_mass`` the mass-weighted fit with the default adaptive settings;
+``table1_mass`` that fit at the fixed Δt, for comparison. The figures go into the
 ``time_to_solution`` entry of ``benchmarks/results/bench.json`` (the other entries, written by
 ``benchmarks/run.py``, are kept), with the thread count, steps, wall time, phase times and each
 case's physics figures, and the ratio to the paper's 176 / 180 min on one core.
@@ -26,13 +28,22 @@ sys.path.insert(0, str(ROOT / "src"))
 
 from wavetank import Simulation, load_case  # noqa: E402
 from wavetank.output.files import atomic_write_json  # noqa: E402
+from wavetank.output.timeseries import read_csv_series  # noqa: E402
 
 PAPER_MIN = {"table1": 176.0, "table2": 180.0}
+ADAPTIVE = ["time.step=adaptive", "time.gravity_cfl=0.063", "time.dt=0.01",
+            "particles.shift_time=0.1"]
 RUNS = {
     "table1": ("cases/standing_wave.toml", [], "table1"),
     "table1_mass": ("cases/standing_wave.toml", ["transfer.weighting=mass"], "table1"),
-    "table1_adaptive": ("cases/standing_wave.toml",
-                        ["transfer.weighting=mass", "time.step=adaptive"], "table1"),
+    # Table 1 as printed (Eq. 5, α = 0.02) with adaptive steps: gravity_cfl 0.063 gives
+    # Δt = 0.01 s (√(h/g) = 0.16 s), and particle shifting keeps the particles from layering
+    "table1_adaptive": ("cases/standing_wave.toml", ADAPTIVE, "table1"),
+    "table1_adaptive_50T": ("cases/standing_wave.toml",
+                            ADAPTIVE + ["time.end=186.86", "output.particles_interval=0",
+                                        "output.fields_interval=5"], "table1"),
+    "table1_adaptive_mass": ("cases/standing_wave.toml",
+                             ["transfer.weighting=mass", "time.step=adaptive"], "table1"),
     "table2": ("cases/solitary_flat_h020.toml", [], "table2"),
 }
 KEEP = ["status", "steps", "dt", "dt_smallest", "dt_largest", "wall_seconds", "seconds_per_step",
@@ -58,6 +69,10 @@ def main(argv=None) -> dict:
         s = Simulation(case, Path(args.out) / name).run()
         total = time.perf_counter() - t0
         r = {k: s.get(k) for k in KEEP}
+        cols, e = read_csv_series(Path(args.out) / name / "energy.csv")
+        r["t_end"] = float(e[-1, 0])
+        r["energy_at_end"] = float(e[-1, cols.index("total")])     # E / E0 (water particles)
+        r["energy_max"] = float(e[:, cols.index("total")].max())
         r.update(case=path, overrides=over, wall_seconds_with_setup_and_output=total,
                  paper_minutes_one_core=PAPER_MIN[paper],
                  speedup_vs_paper=PAPER_MIN[paper] * 60.0 / total)

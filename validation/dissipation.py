@@ -73,6 +73,10 @@ VARIANTS = {
                     "particles.shift_time=0.1"],
     "mass_shift": ["transfer.weighting=mass", "transfer.vertex_weighting=area",
                    "particles.shift_time=0.1"],
+    # the adjoint transfers (always mass weighted), with shifting
+    "adjoint_shift": ["transfer.scheme=pic_flip_adjoint", "particles.shift_time=0.1"],
+    "xpic_shift": ["transfer.scheme=xpic_adjoint", "solver.projection_weighting=mass",
+                   "particles.shift_time=0.1"],
 }
 LEVELS = {
     "coarse": (20, 10, 0.08, 0.004),

@@ -17,8 +17,12 @@ The rule (``new_dt``), for cells of size h_c = √(2 A_c) (the edge of a right-t
    1.04 E0, 0.035 keeps 0.83 and 0.044 keeps 0.73; on 80 × 40 cells with Δx_p = 0.02 m (Table 1),
    0.016 keeps 1.06, 0.031 keeps 1.03, 0.063 keeps 0.92. The loss grows with the particles per
    cell (80 × 40 cells with Δx_p = 0.05 m keeps 1.00 at 0.063). The default, 0.025, is where the
-   step stops costing energy on these meshes; the loss is a splitting error of the scheme, not a
-   stability limit, and is tracked in issue #5.
+   step stops costing energy on these meshes without particle shifting. **Most of that loss is
+   particle crowding**, not the wave: the particles drift into layers faster at larger steps,
+   and each carries a fixed mass in the energy. With ``particles.shift_time = 0.1`` s, Table 1
+   as printed (Eq. 5, α = 0.02) at gravity_cfl 0.063 (Δt = 0.01 s, 1500 steps) loses 20.9% of
+   the particles' energy in 4 periods, against 97.0% without shifting and 89.9% at the fixed
+   Δt = 0.001 s (the gauge's 4th-crest ratio: 0.86, 0.58 and 0.47).
 3. **Smoothness.** Δt grows at most by ``max_growth`` per step (it may fall at once) and never
    exceeds ``dt_max``. The growth is from the rule's own last value: a step that ``land``
    shortened does not restart it (it did until stop 12, which held Δt below about 0.008 s
