@@ -24,7 +24,9 @@ For each run it records, every ``--sample`` seconds:
 * ``scatter``: the particle-velocity scatter about the mesh field, rms over the water
   particles of |u_p − ũ(x_p)| over the rms of |ũ(x_p)| (FLIP noise: it must not grow).
 
-and writes into ``--out`` (default ``validation/out/dissipation``) ``dissipation.json`` (per
+and writes into ``--out`` (default ``validation/out/dissipation``) each run's
+``<variant>/<level>/result.json`` as soon as it ends (``--reuse`` takes them instead of
+running again), then ``dissipation.json`` (per
 variant and resolution: both energy losses after 4 periods, the crowding part, the period and
 the decay of a1 from a damped-cosine fit, the amplitude ratio of a1 after 4 periods, the
 scatter at the start and end, wall time and steps; per variant the observed convergence rate
@@ -53,6 +55,7 @@ from matplotlib.figure import Figure
 
 from wavetank import Simulation, load_case
 from wavetank.model import BlowUpError
+from wavetank.output.files import atomic_write_json
 from wavetank.diagnostics.analysis import fit_standing_wave, standing_wave_omega
 from wavetank.diagnostics.energy import water_energy
 from wavetank.particles.state import WATER
@@ -179,15 +182,19 @@ def run_one(variant: str, level: str, out: Path, overrides: list[str], sample: f
 
 
 def rates(results: dict) -> dict:
-    """Observed convergence rate of each energy loss per variant (halving h each level)."""
+    """Observed convergence rate of each energy loss per variant: log2 of the ratio of the
+    losses of two levels, divided by the number of halvings of h between them."""
+    names = list(LEVELS)
     out = {}
     for v, per in results.items():
-        order = [lv for lv in LEVELS if lv in per]
+        order = [lv for lv in names if lv in per]
         r = {}
         for key in ("energy_loss_after_4_periods", "wave_energy_loss_after_4_periods"):
             for a, b in zip(order, order[1:]):
                 la, lb = per[a][key], per[b][key]
-                r[f"{key}:{a}_to_{b}"] = (math.log2(la / lb) if la * lb > 0 else None)
+                halvings = names.index(b) - names.index(a)
+                r[f"{key}:{a}_to_{b}"] = (math.log2(la / lb) / halvings if la * lb > 0
+                                          else None)
         out[v] = r
     return out
 
@@ -198,7 +205,7 @@ def figure(results: dict, path: Path) -> None:
     styles = {"coarse": ":", "medium": "--", "fine": "-"}
     for i, (v, per) in enumerate(results.items()):
         for lv, r in per.items():
-            s = r["series"]
+            s = {k: np.array(x, dtype=float) for k, x in r["series"].items()}
             kw = dict(color=f"C{i}", ls=styles[lv], label=f"{v} {lv}")
             axs[0, 0].plot(s["t"], s["E_wave"], **kw)
             axs[0, 1].plot(s["t"], s["a1"], **kw)
@@ -225,6 +232,11 @@ def main(argv=None) -> int:
     ap.add_argument("--sample", type=float, default=0.05, help="sampling interval (s)")
     ap.add_argument("--set", dest="overrides", action="append", default=[],
                     help="extra case overrides for every run (e.g. time.end=2 for a smoke test)")
+    ap.add_argument("--reuse", action="store_true",
+                    help="take a run's figures from its <out>/<variant>/<level>/result.json "
+                         "when it exists (with the same overrides) instead of running it")
+    ap.add_argument("--no-run", action="store_true",
+                    help="run nothing: collect the result.json files there are into the report")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -235,15 +247,28 @@ def main(argv=None) -> int:
         for lv in args.levels.split(","):
             if lv not in LEVELS:
                 ap.error(f"unknown level {lv!r}; known: {', '.join(LEVELS)}")
-            r = run_one(v, lv, out / v / lv, args.overrides, args.sample)
+            done = out / v / lv / "result.json"
+            if args.no_run and not done.exists():
+                continue
+            if (args.reuse or args.no_run) and done.exists():
+                r = json.loads(done.read_text())
+                if r.get("overrides") != VARIANTS[v] + args.overrides:
+                    ap.error(f"{done} was run with {r.get('overrides')}, not "
+                             f"{VARIANTS[v] + args.overrides}: drop --reuse or that folder")
+            else:
+                r = run_one(v, lv, out / v / lv, args.overrides, args.sample)
+                r["overrides"] = VARIANTS[v] + args.overrides
+                done.parent.mkdir(parents=True, exist_ok=True)
+                atomic_write_json(done, r)          # each run is kept as soon as it ends
             results.setdefault(v, {})[lv] = r
-            print(f"{v:11s} {lv:6s} loss {r['energy_loss_after_4_periods']:+.4f}, wave "
-                  f"{r['wave_energy_loss_after_4_periods']:+.4f} (crowding "
-                  f"{r['crowding_part_after_4_periods']:+.4f})  a1 period "
-                  f"{r['a1_period']:.4f} s ({100 * r['a1_period_error']:+.2f}%)  a1 ratio "
-                  f"{r['a1_amplitude_ratio_after_4_periods']:.4f}  scatter "
-                  f"{r['scatter_first']:.3g} → {r['scatter_last']:.3g}  "
-                  f"{r['wall_seconds']:.0f} s", flush=True)
+            f = {k: (float("nan") if x is None else x) for k, x in r.items()}
+            print(f"{v:13s} {lv:6s} loss {f['energy_loss_after_4_periods']:+.4f}, wave "
+                  f"{f['wave_energy_loss_after_4_periods']:+.4f} (crowding "
+                  f"{f['crowding_part_after_4_periods']:+.4f})  a1 period "
+                  f"{f['a1_period']:.4f} s ({100 * f['a1_period_error']:+.2f}%)  a1 ratio "
+                  f"{f['a1_amplitude_ratio_after_4_periods']:.4f}  scatter "
+                  f"{f['scatter_first']:.3g} → {f['scatter_last']:.3g}  "
+                  f"{f['wall_seconds']:.0f} s  {r['status']}", flush=True)
     report = {"case": str(CASE.relative_to(ROOT)), "levels": LEVELS, "paper": PAPER,
               "convergence_rate_of_loss": rates(results),
               "results": {v: {lv: {k: x for k, x in r.items() if k != "series"}

@@ -31,23 +31,31 @@ from __future__ import annotations
 import numpy as np
 
 from ..fem import PressureSolver, cell_gradient
-from ..jit import jit
+from ..jit import get_threads, jit_parallel, prange
 from .kernels.advect import displace
 
 
-@jit
-def p1_counts(pos, cell, imap, tri, n_nodes):
-    """n_v = Σ_p λ_v(x_p): the particles' count on each vertex with P1 hat weights."""
+@jit_parallel
+def p1_counts(pos, cell, imap, tri, n_nodes, nchunks=2):
+    """n_v = Σ_p λ_v(x_p): the particles' count on each vertex with P1 hat weights (one buffer
+    per chunk of particles, summed in a fixed order: race free and deterministic)."""
+    n = pos.shape[0]
+    buf = np.zeros((nchunks, n_nodes))
+    size = (n + nchunks - 1) // nchunks
+    for k in prange(nchunks):
+        for p in range(k * size, min(n, (k + 1) * size)):
+            c = cell[p]
+            dx = pos[p, 0] - imap[c, 0]
+            dy = pos[p, 1] - imap[c, 1]
+            l1 = imap[c, 2] * dx + imap[c, 3] * dy
+            l2 = imap[c, 4] * dx + imap[c, 5] * dy
+            buf[k, tri[c, 0]] += 1.0 - l1 - l2
+            buf[k, tri[c, 1]] += l1
+            buf[k, tri[c, 2]] += l2
     out = np.zeros(n_nodes)
-    for p in range(pos.shape[0]):
-        c = cell[p]
-        dx = pos[p, 0] - imap[c, 0]
-        dy = pos[p, 1] - imap[c, 1]
-        l1 = imap[c, 2] * dx + imap[c, 3] * dy
-        l2 = imap[c, 4] * dx + imap[c, 5] * dy
-        out[tri[c, 0]] += 1.0 - l1 - l2
-        out[tri[c, 1]] += l1
-        out[tri[c, 2]] += l2
+    for k in range(nchunks):
+        for v in prange(n_nodes):
+            out[v] += buf[k, v]
     return out
 
 
@@ -80,7 +88,8 @@ class ParticleShifter:
 
     def rhs(self, particles, theta: float) -> np.ndarray:
         m = self.mesh
-        n = p1_counts(particles.pos, particles.cell, m.inverse_maps, m.triangles, m.n_nodes)
+        n = p1_counts(particles.pos, particles.cell, m.inverse_maps, m.triangles, m.n_nodes,
+                      get_threads())
         b = theta * (n - self.seeded) * self.area
         if self.closed:
             # the walls admit no net expansion: remove the mean (weighted like the volume)

@@ -137,13 +137,23 @@ class XpicAdjoint(AdjointPicFlip):
                                  vu_new, cu_x, vu_x, self.alpha)
 
 
-def area_averaging(mesh) -> sp.csr_matrix:
-    """(n_nodes, n_cells): vertex value = area-weighted mean of the cells around it."""
-    nc = mesh.n_cells
-    inc = sp.csr_matrix((np.repeat(mesh.areas, 3), (mesh.triangles.ravel(),
-                         np.repeat(np.arange(nc), 3))), shape=(mesh.n_nodes, nc))
-    w = np.asarray(inc.sum(axis=1)).ravel()
-    return (sp.diags(1.0 / w) @ inc).tocsr()
+_AVERAGING: dict[int, tuple[np.ndarray, sp.csr_matrix, sp.csr_matrix]] = {}
+
+
+def area_averaging(mesh, transpose: bool = False) -> sp.csr_matrix:
+    """(n_nodes, n_cells): vertex value = area-weighted mean of the cells around it (or its
+    transpose). Kept per mesh until its cell areas change (a moving piston)."""
+    hit = _AVERAGING.get(id(mesh))
+    if hit is None or hit[0].shape != mesh.areas.shape or not np.array_equal(hit[0], mesh.areas):
+        nc = mesh.n_cells
+        inc = sp.csr_matrix((np.repeat(mesh.areas, 3), (mesh.triangles.ravel(),
+                             np.repeat(np.arange(nc), 3))), shape=(mesh.n_nodes, nc))
+        w = np.asarray(inc.sum(axis=1)).ravel()
+        avg = (sp.diags(1.0 / w) @ inc).tocsr()
+        hit = (mesh.areas.copy(), avg, avg.T.tocsr())
+        _AVERAGING.clear()                 # one mesh at a time is what a run needs
+        _AVERAGING[id(mesh)] = hit
+    return hit[2] if transpose else hit[1]
 
 
 def adjoint_cell_sums(particles, mesh, vel=None):
@@ -154,7 +164,7 @@ def adjoint_cell_sums(particles, mesh, vel=None):
                           particles.vel if vel is None else vel,
                           mesh.inverse_maps, mesh.triangles, mesh.n_cells, mesh.n_nodes,
                           get_threads())
-    back = area_averaging(mesh).T @ ov
+    back = area_averaging(mesh, transpose=True) @ ov
     return (oc[:, 0], oc[:, 2] + back[:, 0], oc[:, 3:5] + back[:, 1:3], oc[:, 5] + back[:, 3])
 
 
