@@ -51,14 +51,15 @@ def _density_error(shifter, model):
 def test_shift_spreads_layered_particles_out_and_keeps_them_inside():
     case, model = _layered_model(0.15)
     p = model.particles
-    sh = ParticleShifter(model.mesh, model.dirichlet, model.is_open, p.area, relax_time=1.0)
+    sh = ParticleShifter(model.mesh, model.dirichlet, model.is_open, p.area, 1.0,
+                         model.averager)
     vel = p.vel.copy()
     vel[:] = np.random.default_rng(0).normal(size=vel.shape)
     p.vel[:] = vel
     e0 = _density_error(sh, model)
     errors = []
     for _ in range(8):
-        status = sh(p, model.averager, len(model.wall_velocity), dt=1.0)   # θ = 1
+        status = sh(p, dt=1.0)                # θ = 1
         assert np.all(status != 1) and np.all(status != 3)
         errors.append(_density_error(sh, model))
     # the layering (a density error of 19%) falls by about 30% per full step (θ = 1; the
@@ -74,9 +75,10 @@ def test_shift_spreads_layered_particles_out_and_keeps_them_inside():
 def test_shift_of_an_even_lattice_is_small():
     case, model = _layered_model(0.0)
     p = model.particles
-    sh = ParticleShifter(model.mesh, model.dirichlet, model.is_open, p.area, relax_time=0.1)
+    sh = ParticleShifter(model.mesh, model.dirichlet, model.is_open, p.area, 0.1,
+                         model.averager)
     before = p.pos.copy()
-    sh(p, model.averager, len(model.wall_velocity), dt=0.005)       # θ = 0.05
+    sh(p, dt=0.005)                        # θ = 0.05
     # a seeded lattice is already even: the shift moves particles by far less than Δx_p
     assert np.max(np.abs(p.pos - before)) < 0.02 * case.particles.spacing
 

@@ -39,6 +39,7 @@ from .particles.kernels.advect import advect_rk3
 from .particles.kernels.health import first_non_finite
 from .particles.kernels.locate import brute_force_locate
 from .particles.reseed import reseed_air
+from .particles.shifting import ParticleShifter
 from .particles.state import AIR, WATER
 from .transfer import VertexAverager, make_transfer
 
@@ -122,9 +123,8 @@ class Model:
         self.volume_correction_time = float(volume_correction_time)
         self.shifter = None
         if shift_time > 0.0:
-            from .particles.shifting import ParticleShifter
             self.shifter = ParticleShifter(mesh, dirichlet, self.is_open, particles.area,
-                                           shift_time, method=pressure_method)
+                                           shift_time, self.averager, method=pressure_method)
         self.damping = damping           # None or (x_start, x_end, σ_max): the far-end zone
         self.rho_air = float(rho_air)
         self.created = {WATER: 0, AIR: 0}     # particles added / removed, per phase
@@ -247,7 +247,7 @@ class Model:
         if self.shifter is not None:
             if moved:
                 self.shifter.refresh_geometry()
-            self._handle_status(self.shifter(parts, self.averager, len(self.wall_velocity), dt))
+            self._handle_status(self.shifter(parts, dt))
             t0 = tm.add("shift", t0)
         # 10. reseeding at the open top
         if self.reseed is not None:

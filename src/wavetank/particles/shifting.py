@@ -61,7 +61,9 @@ def p1_counts(pos, cell, imap, tri, n_nodes, nchunks=2):
 
 class ParticleShifter:
     def __init__(self, mesh, dirichlet: np.ndarray, is_open: np.ndarray, particle_area: float,
-                 relax_time: float, method: str = "auto"):
+                 relax_time: float, averager, method: str = "auto"):
+        """``averager``: the model's cell → vertex averaging with its wall conditions (the
+        displacement uses it with every wall at rest)."""
         if not relax_time > 0:
             raise ValueError(f"particles.shift_time = {relax_time}: must be > 0 (0 switches "
                              "shifting off)")
@@ -69,6 +71,8 @@ class ParticleShifter:
         self.dirichlet = np.asarray(dirichlet, dtype=np.int64)
         self.closed = not bool(np.any(is_open))
         self.is_open = is_open
+        self.averager = averager
+        self._walls_at_rest = np.zeros((len(mesh.boundary_names), 2))
         self.area = float(particle_area)
         self.tau = float(relax_time)
         # the pressure matrix with ρ = 1, Δt = 1, factorised now and after every mesh move
@@ -96,13 +100,13 @@ class ParticleShifter:
             b -= np.sum(b) * self.seeded / np.sum(self.seeded)
         return b
 
-    def __call__(self, particles, averager, n_wall_tags: int, dt: float) -> np.ndarray:
+    def __call__(self, particles, dt: float) -> np.ndarray:
         """Moves ``particles`` in place; returns the advection statuses (open top: 1)."""
         m = self.mesh
         theta = min(1.0, dt / self.tau)
         psi = self.solver.apply_inverse(self.rhs(particles, theta))
         d = np.ascontiguousarray(-cell_gradient(psi, m.triangles, m.shape_gradients))
-        vd = averager(d, np.zeros((n_wall_tags, 2)), None)
+        vd = self.averager(d, self._walls_at_rest, None)
         self.last_displacement = float(np.sqrt(np.max(np.sum(vd * vd, axis=1)))) if len(vd) else 0.0
         status = np.empty(particles.n, dtype=np.int64)
         displace(particles.pos, particles.cell, m.inverse_maps, m.neighbours, m.triangles,
