@@ -52,11 +52,17 @@ def run(case_path, overrides, out, **kw):
     return Simulation(case, out, **kw).run()
 
 
-@pytest.mark.parametrize("which", ["closed_fixed", "closed_adaptive", "solitary"])
+@pytest.mark.parametrize("which", ["closed_fixed", "closed_adaptive", "solitary",
+                                   "solitary_xpic_shift"])
 def test_restart_continues_bit_for_bit(tmp_path, which):
+    # solitary_xpic_shift: the adjoint XPIC transfer, the ρ-weighted Eq. 12 and particle
+    # shifting, whose matrix is refactorised as the piston moves the mesh
     path, over = {"closed_fixed": (None, SMALL),
                   "closed_adaptive": (None, SMALL + ["time.step=adaptive"]),
-                  "solitary": (SOLITARY, SOLITARY_SMALL)}[which]
+                  "solitary": (SOLITARY, SOLITARY_SMALL),
+                  "solitary_xpic_shift": (SOLITARY, SOLITARY_SMALL + [
+                      "transfer.scheme=xpic_adjoint", "solver.projection_weighting=mass",
+                      "particles.shift_time=0.1"])}[which]
     over = over + ["checkpoint.interval=0.3", "checkpoint.keep=10"]
     a = tmp_path / "straight"
     sa = run(path, over, a)
@@ -73,7 +79,7 @@ def test_restart_continues_bit_for_bit(tmp_path, which):
     sb = run(path, over, b, restart=b)
     assert sb["restarted_from"].endswith(ckpts[0].name)
     assert_same_state(final_state(a), final_state(b))
-    if which == "solitary":
+    if which.startswith("solitary"):
         created = final_state(a)[1]["model"]["created"]
         assert created["1"] > 0, "the reseeding RNG was not exercised"
     # the time series and snapshot lists are those of the run that never stopped
