@@ -30,15 +30,17 @@ def test_p1_counts_match_twin(kind):
     assert fast.sum() == pytest.approx(len(pos), rel=1e-12)   # partition of unity
 
 
-def _layered_model(amplitude):
-    """The reduced standing wave's closed tank with its particles pushed into layers."""
+def _layered_model(amplitude, tau):
+    """The reduced standing wave's closed tank with its particles pushed into layers, and a
+    shifter with relaxation time ``tau``."""
     case = load_case(None, ["mesh.nx=20", "mesh.ny=10", "particles.spacing=0.1"])
     model = build_model(case)
     p = model.particles
     p.pos[:, 1] += amplitude * np.sin(2.0 * np.pi * p.pos[:, 1] / 2.0)   # 2 m layers
     p.pos[:, 1] = np.clip(p.pos[:, 1], 1e-6, case.domain.height - 1e-6)
     p.cell[:] = initial_cells(model.mesh, p.pos)
-    return case, model
+    sh = ParticleShifter(model.mesh, model.dirichlet, model.is_open, p.area, tau, model.averager)
+    return case, model, sh
 
 
 def _density_error(shifter, model):
@@ -49,10 +51,8 @@ def _density_error(shifter, model):
 
 
 def test_shift_spreads_layered_particles_out_and_keeps_them_inside():
-    case, model = _layered_model(0.15)
+    case, model, sh = _layered_model(0.15, tau=1.0)
     p = model.particles
-    sh = ParticleShifter(model.mesh, model.dirichlet, model.is_open, p.area, 1.0,
-                         model.averager)
     vel = p.vel.copy()
     vel[:] = np.random.default_rng(0).normal(size=vel.shape)
     p.vel[:] = vel
@@ -73,10 +73,8 @@ def test_shift_spreads_layered_particles_out_and_keeps_them_inside():
 
 
 def test_shift_of_an_even_lattice_is_small():
-    case, model = _layered_model(0.0)
+    case, model, sh = _layered_model(0.0, tau=0.1)
     p = model.particles
-    sh = ParticleShifter(model.mesh, model.dirichlet, model.is_open, p.area, 0.1,
-                         model.averager)
     before = p.pos.copy()
     sh(p, dt=0.005)                        # θ = 0.05
     # a seeded lattice is already even: the shift moves particles by far less than Δx_p

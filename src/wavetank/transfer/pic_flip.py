@@ -69,6 +69,10 @@ class PicFlip:
         inv = 1.0 / np.where(empty, 1.0, count)
         rho = s[:, 1] * inv
         u = s[:, 3:5] / np.where(empty, 1.0, s[:, 2])[:, None]
+        return self._fields(mesh, rho, u, count, empty)
+
+    def _fields(self, mesh, rho, u, count, empty) -> CellFields:
+        """The cell fields, empty cells filled from their neighbours."""
         n_empty = int(empty.sum())
         if n_empty:
             rho = fill_empty(rho, empty, mesh.neighbours, self.rho_fallback)
@@ -99,11 +103,7 @@ class AdjointPicFlip(PicFlip):
         empty = (count == 0) | ~(weight > 0)
         rho = mass / np.where(empty, 1.0, weight)
         u = mom / np.where(mass > 0, mass, 1.0)[:, None]
-        n_empty = int(empty.sum())
-        if n_empty:
-            rho = fill_empty(rho, empty, mesh.neighbours, self.rho_fallback)
-            u = fill_empty(u, empty, mesh.neighbours, 0.0)
-        return CellFields(rho=rho, u=np.ascontiguousarray(u), count=count, n_empty=n_empty)
+        return self._fields(mesh, rho, u, count, empty)
 
 
 class XpicAdjoint(AdjointPicFlip):
