@@ -183,3 +183,27 @@ def test_mass_weighted_projection_keeps_a_uniform_field_and_equals_eq12_for_unif
     v = rng.normal(size=(mesh.n_cells, 2))
     uniform = np.full(mesh.n_cells, 7.0)
     np.testing.assert_allclose(proj.project(v, weight=uniform), proj.project(v), atol=1e-10)
+
+
+@pytest.mark.parametrize("kind", MESH_KINDS)
+def test_weighted_mass_cg_matches_a_direct_solve_within_its_iteration_bound(kind):
+    """The matrix-free Jacobi-CG of the ρ-weighted mass matrix against scipy's direct solve of
+    the assembled matrix, with densities 1 and 1000 scattered at random (the worst case for the
+    weights): same answer to round-off, in at most the 28 iterations that κ(D⁻¹M) ≤ 4 allows."""
+    import scipy.sparse.linalg as spla
+    from wavetank.fem import Pattern, mass_elements
+    from wavetank.fem.mass_cg import weighted_mass_solve
+    mesh = make_mesh(kind)
+    rng = np.random.default_rng(8)
+    rho = np.where(rng.uniform(size=mesh.n_cells) < 0.5, 1000.0, 1.0)
+    b = rng.normal(size=(mesh.n_nodes, 2))
+    x, its = weighted_mass_solve(rho, mesh.areas, mesh.triangles, b, 1e-13)
+    M = Pattern(mesh.triangles, mesh.n_nodes).assemble(rho[:, None, None]
+                                                       * mass_elements(mesh.areas))
+    want = spla.spsolve(M.tocsc(), b)
+    assert 0 < its <= 28
+    np.testing.assert_allclose(x, want, rtol=0, atol=1e-10 * np.abs(want).max())
+    # a folded cell (negative area) breaks the bound: reported, not looped on or returned
+    areas = mesh.areas.copy()
+    areas[: mesh.n_cells // 2] *= -1.0
+    assert weighted_mass_solve(rho, areas, mesh.triangles, b, 1e-13)[1] == -1

@@ -431,6 +431,38 @@ def test_advect_rk3_matches_twin(mesh, field):
     assert np.max(np.linalg.norm(new - pos, axis=1)) > 0.2 * dt    # it did move
 
 
+def test_advect_rk3_shifted_matches_twin(mesh):
+    """x ← RK3(x) + δ(x): the twin's Ralston step plus the displacement field read with the
+    same interpolant at the start point (the model's particle shifting, folded in)."""
+    from wavetank.particles.kernels.advect import advect_rk3_shifted
+    rng = np.random.default_rng(23)
+    pos = random_points_inside(40, rng, margin=0.15)
+    dt = 0.02
+    _, cell0, status, cu, vu = run_advect(mesh, pos, cellular, 0.0)   # cells of the start
+    su = np.ascontiguousarray(0.01 * rotation(mesh.centroids))
+    sv = np.ascontiguousarray(0.01 * rotation(mesh.nodes))
+    new, cell = pos.copy(), cell0.copy()
+    is_open = np.zeros(len(mesh.boundary_names), dtype=np.bool_)
+    advect_rk3_shifted(new, cell, mesh.inverse_maps, mesh.neighbours, mesh.triangles,
+                       mesh.nodes, cu, vu, dt, su, sv, is_open, status)
+    assert np.all(status == 0)
+
+    def vel(x):
+        return naive.velocity_at(mesh.nodes, mesh.triangles, x[0], x[1], cu, vu)
+
+    for p in range(pos.shape[0]):
+        shift = naive.velocity_at(mesh.nodes, mesh.triangles, pos[p, 0], pos[p, 1], su, sv)
+        want = naive.ralston_rk3(pos[p], dt, vel) + np.asarray(shift)
+        np.testing.assert_allclose(new[p], want, rtol=0, atol=TOL)
+        assert twin_min_bary(mesh, cell[p], *new[p]) >= INSIDE
+    # with no shift it is advect_rk3 to the last bit
+    plain, _, _, _, _ = run_advect(mesh, pos, cellular, dt)
+    again, cell = pos.copy(), cell0.copy()
+    advect_rk3_shifted(again, cell, mesh.inverse_maps, mesh.neighbours, mesh.triangles,
+                       mesh.nodes, cu, vu, dt, 0.0 * su, 0.0 * sv, is_open, status)
+    np.testing.assert_array_equal(again, plain)
+
+
 def test_advect_rk3_rigid_rotation_is_third_order_accurate(mesh):
     """The interpolant reproduces the linear rotation field exactly, so the only error is the
     scheme's: for x' = A x, RK3 matches exp(dt A) to O(dt³), error ≈ dt⁴ |A⁴ x| / 24

@@ -4,6 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import naive
+
 from wavetank.mesh import rectangle_mesh
 from wavetank.particles import AIR, WATER, Particles
 from wavetank.particles.seeding import initial_cells
@@ -111,7 +113,9 @@ def test_adjoint_transfer_is_the_transpose_of_the_interpolant():
     vel = rng.normal(size=(n, 2))
     phase = np.where(rho > 2, WATER, AIR).astype(np.int8)
     parts = Particles(pos=pos, vel=vel, rho=rho, phase=phase, cell=cell, area=1e-3)
-    count, mass, mom, weight = adjoint_cell_sums(parts, mesh)
+    count, mass, mom, weight, p1, gram = adjoint_cell_sums(parts, mesh, gram=True)
+    np.testing.assert_allclose(p1, naive.p1_counts(mesh.nodes, mesh.triangles, cell, pos),
+                               rtol=1e-12, atol=1e-12)
     U = rng.normal(size=(mesh.n_cells, 2))
     ui = np.empty((n, 2))
     interpolate_at_particles(pos, cell, mesh.inverse_maps, mesh.triangles, U,
@@ -126,3 +130,11 @@ def test_adjoint_transfer_is_the_transpose_of_the_interpolant():
     assert np.sum(s * mass) == pytest.approx(np.sum(rho * si[:, 0]), rel=1e-12)
     assert np.sum(s * weight) == pytest.approx(np.sum(si[:, 0]), rel=1e-12)
     assert count.sum() == n and weight.sum() == pytest.approx(n, rel=1e-12)
+    # XPIC's second scatter from the Gram matrices: Gᵀ(ρ G U) equals the momentum sums of
+    # the same particles moving with ũ = G U
+    from wavetank.transfer.p2m_kernels import apply_gram
+    oc, ov = apply_gram(gram, mesh.triangles, U, area_averaging(mesh) @ U, mesh.n_nodes)
+    fused = oc + area_averaging(mesh, transpose=True) @ ov
+    moved = Particles(pos=pos, vel=ui, rho=rho, phase=phase, cell=cell, area=1e-3)
+    np.testing.assert_allclose(fused, adjoint_cell_sums(moved, mesh)[2], rtol=1e-12,
+                               atol=1e-9)

@@ -7,6 +7,8 @@ t^{n+1} is this fixed sequence (DESIGN §1):
                ``SORT_EVERY`` steps the particles are reordered by cell, for memory locality
                (the physics does not depend on the order, the round-off of the sums does)
 2. to_mesh     P0 projection of ρ and u (Eqs. 4–5); empty cells take their neighbours' mean
+2b. shift      with particles.shift_time: from the particles' P1 density excess, a displacement
+               that spreads crowded particles out (particles/shifting.py); applied in step 9
 3. u*          u* = u^n + Δt g (Eq. 7)
 4. pressure    Δt ∫ (1/ρ)∇p·∇q = ∫ u*·∇q − ∮ h·n q, P1, p = 0 on Dirichlet nodes (Eq. 8)
 5. project     r = L2 projection of (1/ρ)∇p onto continuous P1 (Eq. 12; ρ-weighted with
@@ -15,10 +17,10 @@ t^{n+1} is this fixed sequence (DESIGN §1):
 7. to_particles vertex averaging (by area, or by mass: transfer.vertex_weighting) + wall
                conditions, sub-element interpolant, PIC/FLIP (Eq. 10)
 8. move mesh   a piston moves to X(t^{n+1}); the mesh stretches with it (geometry refreshed)
-9. advect      Ralston RK3 through the end-of-step interpolant (Eq. 11), walking each particle
-               from its cell on the moved mesh; air leaving the open top is removed
-9b. shift      with particles.shift_time: particles (not velocities) move down the gradient
-               of their P1 density excess, so they stay evenly spread (particles/shifting.py)
+9. advect      Ralston RK3 through the end-of-step interpolant (Eq. 11), plus step 2b's
+               displacement read at the start point (positions only, never velocities),
+               walking each particle from its cell on the moved mesh; air leaving the open top
+               is removed
 10. reseed     cells at the open top that run short of particles get air (counted)
 
 With a wavemaker the piston's velocity U(t^{n+1}) enters as h·n in Eq. 8 and as the normal
@@ -35,7 +37,7 @@ from .fem import GradientProjector, PressureSolver, cell_gradient, vertex_mean
 from .mesh import MeshError, TriangleMesh
 from .mesh.moving import PistonStretch
 from .particles import Particles
-from .particles.kernels.advect import advect_rk3
+from .particles.kernels.advect import advect_rk3, advect_rk3_shifted
 from .particles.kernels.health import first_non_finite
 from .particles.kernels.locate import brute_force_locate
 from .particles.reseed import reseed_air
@@ -187,6 +189,13 @@ class Model:
         # 2. particle → mesh (P0 means)
         f = self.transfer.to_mesh(parts, mesh)
         t0 = tm.add("to_mesh", t0)
+        # 2b. particle shifting: the displacement that spreads crowded particles out, from the
+        # start-of-step P1 counts; added to the advection in step 9 (positions only)
+        shift = None
+        if self.shifter is not None:
+            counts = f.p1_count if f.p1_count is not None else self.shifter.counts(parts)
+            shift = self.shifter.displacement(counts, dt)
+            t0 = tm.add("shift", t0)
         self.set_wall_velocity(self.time)
         vrho = f.rho if self.vertex_mass_weighted else None
         vu_old = self.averager(f.u, self.wall_velocity, vrho)
@@ -237,18 +246,19 @@ class Model:
                 self.projector.refresh_geometry()
                 self.averager.refresh_geometry(constraints=False)
             t0 = tm.add("move_mesh", t0)
-        # 9. advection + relocation
+        if moved and self.shifter is not None:
+            self.shifter.refresh_geometry()            # for the next step's solve
+        # 9. advection (+ the shift's displacement) and relocation
         status = np.empty(parts.n, dtype=np.int64)
-        advect_rk3(parts.pos, parts.cell, mesh.inverse_maps, mesh.neighbours, mesh.triangles,
-                   mesh.nodes, u_new, vu_new, dt, self.is_open, status)
+        if shift is None:
+            advect_rk3(parts.pos, parts.cell, mesh.inverse_maps, mesh.neighbours,
+                       mesh.triangles, mesh.nodes, u_new, vu_new, dt, self.is_open, status)
+        else:
+            advect_rk3_shifted(parts.pos, parts.cell, mesh.inverse_maps, mesh.neighbours,
+                               mesh.triangles, mesh.nodes, u_new, vu_new, dt, shift[0],
+                               shift[1], self.is_open, status)
         self._handle_status(status)
         t0 = tm.add("advect", t0)
-        # 9b. particle shifting: spread crowded particles out (positions only)
-        if self.shifter is not None:
-            if moved:
-                self.shifter.refresh_geometry()
-            self._handle_status(self.shifter(parts, dt))
-            t0 = tm.add("shift", t0)
         # 10. reseeding at the open top
         if self.reseed is not None:
             n_min, n_max, rng = self.reseed
@@ -325,6 +335,8 @@ class Model:
                     # a zone stretch refactorises at every move: do what the last move did
                     self.projector.refresh_geometry()
                     self.averager.refresh_geometry(constraints=False)
+            if self.shifter is not None:
+                self.shifter.refresh_geometry()      # its matrix is the moved mesh's
         self.projector._scale = float(meta["projector_scale"])
         self.pressure_solver.restore(arrays, meta["pressure_solver"])
         self.last = StepState(**{k: arrays.get(f"last_{k}") for k in ("pressure", "cell_u",

@@ -14,6 +14,10 @@ from ..jit import jit
 
 from .assembly import Pattern, load_p0_test_p1, mass_elements
 from .banded import BandedCholesky
+from .mass_cg import weighted_mass_solve
+
+# the ρ-weighted projection's CG tolerance (relative residual): round-off level
+RTOL = 1e-13
 
 
 @jit
@@ -73,7 +77,14 @@ class GradientProjector:
             rhs = load_p0_test_p1(m.areas, vec_p0, m.triangles, m.n_nodes)
             return self._lu.solve(rhs) / self._scale
         rhs = load_p0_test_p1(m.areas, weight[:, None] * vec_p0, m.triangles, m.n_nodes)
-        M = self.pattern.assemble(weight[:, None, None] * mass_elements(m.areas))
-        if self.ordering is not None:
-            return BandedCholesky(self.ordering, M.data).solve(rhs)
-        return spla.splu(M.tocsc(), permc_spec="MMD_AT_PLUS_A").solve(rhs)
+        # the weights change every step: CG (at most 28 iterations, see mass_cg.py) instead
+        # of a factorisation per step
+        r, its = weighted_mass_solve(np.ascontiguousarray(weight, dtype=np.float64), m.areas,
+                                     m.triangles, rhs, RTOL)
+        if its < 0:
+            bad = np.flatnonzero(~(weight > 0))
+            raise FloatingPointError(
+                "the ρ-weighted projection (Eq. 12) did not converge: "
+                + (f"{bad.size} cells have a density ≤ 0 or NaN (first: cell {bad[0]})"
+                   if bad.size else "a cell area is not positive (the mesh folded?)"))
+        return r

@@ -23,8 +23,10 @@ is pushed through a wall. Air and water are counted together: the free surface m
 where the water itself is crowded or sparse.
 
 The matrix is the pressure matrix with ρ = 1 and Δt = 1: it is factorised once, and again
-after each move of the mesh (piston). Cost per step: one P1 scatter, one back-substitution, one
-gradient and one single-stage move of every particle.
+after each move of the mesh (piston). In the model the counts are taken at the start of the step
+(from the adjoint transfers' scatter, which sums them in the same pass, else a P1 scatter of
+their own) and the displacement is added to the step's advection, x ← RK3(x) + δ(x), so the
+shift costs one back-substitution, one gradient and one interpolation per particle.
 """
 from __future__ import annotations
 
@@ -90,24 +92,36 @@ class ParticleShifter:
         self.seeded = np.bincount(m.triangles.ravel(), weights=np.repeat(m.areas / 3.0, 3),
                                   minlength=m.n_nodes) / self.area
 
-    def rhs(self, particles, theta: float) -> np.ndarray:
+    def counts(self, particles) -> np.ndarray:
+        """n_v = Σ_p λ_v(x_p) (a pass of its own; the adjoint transfers return it for free)."""
         m = self.mesh
-        n = p1_counts(particles.pos, particles.cell, m.inverse_maps, m.triangles, m.n_nodes,
-                      get_threads())
-        b = theta * (n - self.seeded) * self.area
+        return p1_counts(particles.pos, particles.cell, m.inverse_maps, m.triangles, m.n_nodes,
+                         get_threads())
+
+    def rhs(self, counts: np.ndarray, theta: float) -> np.ndarray:
+        b = theta * (counts - self.seeded) * self.area
         if self.closed:
             # the walls admit no net expansion: remove the mean (weighted like the volume)
             b -= np.sum(b) * self.seeded / np.sum(self.seeded)
         return b
 
-    def __call__(self, particles, dt: float) -> np.ndarray:
-        """Moves ``particles`` in place; returns the advection statuses (open top: 1)."""
+    def displacement(self, counts: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """δ = −∇ψ for the P1 counts ``counts``: (cell values, vertex values with the walls'
+        normal component removed), read by the velocity interpolant."""
         m = self.mesh
         theta = min(1.0, dt / self.tau)
-        psi = self.solver.apply_inverse(self.rhs(particles, theta))
+        psi = self.solver.apply_inverse(self.rhs(counts, theta))
         d = np.ascontiguousarray(-cell_gradient(psi, m.triangles, m.shape_gradients))
         vd = self.averager(d, self._walls_at_rest, None)
         self.last_displacement = float(np.sqrt(np.max(np.sum(vd * vd, axis=1)))) if len(vd) else 0.0
+        return d, vd
+
+    def __call__(self, particles, dt: float) -> np.ndarray:
+        """A shift on its own: moves ``particles`` in place; returns the advection statuses
+        (open top: 1). The model folds the same displacement into its advection instead
+        (``advect_rk3_shifted``)."""
+        m = self.mesh
+        d, vd = self.displacement(self.counts(particles), dt)
         status = np.empty(particles.n, dtype=np.int64)
         displace(particles.pos, particles.cell, m.inverse_maps, m.neighbours, m.triangles,
                  m.nodes, d, vd, self.is_open, status)

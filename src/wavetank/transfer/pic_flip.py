@@ -7,8 +7,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..jit import get_threads
-from .m2p_kernels import interpolate_at_particles, pic_flip_update, pic_flip_update_filtered
-from .p2m_kernels import adjoint_sums, p0_sums
+from .m2p_kernels import pic_flip_update, pic_flip_update_filtered
+from .p2m_kernels import adjoint_sums, apply_gram, p0_sums
 
 
 @dataclass
@@ -18,6 +18,7 @@ class CellFields:
     u: np.ndarray       # (nc, 2)
     count: np.ndarray   # (nc,) particles per cell
     n_empty: int
+    p1_count: np.ndarray | None = None  # (n_nodes,) Σ_p λ_v(x_p), where the transfer has it
 
 
 def fill_empty(values: np.ndarray, empty: np.ndarray, neighbours: np.ndarray,
@@ -71,13 +72,14 @@ class PicFlip:
         u = s[:, 3:5] / np.where(empty, 1.0, s[:, 2])[:, None]
         return self._fields(mesh, rho, u, count, empty)
 
-    def _fields(self, mesh, rho, u, count, empty) -> CellFields:
+    def _fields(self, mesh, rho, u, count, empty, p1_count=None) -> CellFields:
         """The cell fields, empty cells filled from their neighbours."""
         n_empty = int(empty.sum())
         if n_empty:
             rho = fill_empty(rho, empty, mesh.neighbours, self.rho_fallback)
             u = fill_empty(u, empty, mesh.neighbours, 0.0)
-        return CellFields(rho=rho, u=np.ascontiguousarray(u), count=count, n_empty=n_empty)
+        return CellFields(rho=rho, u=np.ascontiguousarray(u), count=count, n_empty=n_empty,
+                          p1_count=p1_count)
 
     def to_particles(self, particles, mesh, cu_old, vu_old, cu_new, vu_new) -> None:
         pic_flip_update(particles.pos, particles.cell, particles.vel, mesh.inverse_maps,
@@ -94,16 +96,19 @@ class AdjointPicFlip(PicFlip):
     weights, (Gᵀ m) / (Gᵀ 1), which particle crowding does not change."""
 
     name = "pic_flip_adjoint"
+    wants_gram = False      # XPIC keeps the cells' Gram matrices of the weights from to_mesh
 
     def __init__(self, pic_fraction: float, rho_fallback: float, weighting: str = "mass"):
         super().__init__(pic_fraction, rho_fallback, "mass")
 
     def to_mesh(self, particles, mesh) -> CellFields:
-        count, mass, mom, weight = adjoint_cell_sums(particles, mesh)
+        count, mass, mom, weight, p1, self.gram = adjoint_cell_sums(particles, mesh,
+                                                                     self.wants_gram)
         empty = (count == 0) | ~(weight > 0)
         rho = mass / np.where(empty, 1.0, weight)
-        u = mom / np.where(mass > 0, mass, 1.0)[:, None]
-        return self._fields(mesh, rho, u, count, empty)
+        self._mass = np.where(mass > 0, mass, 1.0)   # Gᵀm, for XPIC's second scatter
+        u = mom / self._mass[:, None]
+        return self._fields(mesh, rho, u, count, empty, p1)
 
 
 class XpicAdjoint(AdjointPicFlip):
@@ -115,9 +120,12 @@ class XpicAdjoint(AdjointPicFlip):
     the resolved wave by 1 − λ, which is O((kΔx)²). XPIC(2) pulls towards (2S − S²) u instead,
     whose defect (1 − λ)² is O((kΔx)⁴) for the resolved wave while the noise is damped as
     before. On the mesh: U_x = 2 U^{n+1} − P2G(G U^{n+1}), one more interpolation and scatter
-    per step."""
+    per step. The particles have not moved since ``to_mesh``, whose pass also summed each
+    cell's Gram matrix Σ ρ w_i w_j of its four weights, so P2G(G U) is mesh work
+    (``apply_gram``) divided by the same Gᵀm: no second pass over the particles."""
 
     name = "xpic_adjoint"
+    wants_gram = True
 
     def bind(self, averager, wall_velocity) -> None:
         """The model's vertex averaging (with its wall conditions) for the filtered field."""
@@ -125,11 +133,8 @@ class XpicAdjoint(AdjointPicFlip):
         self._wall_velocity = wall_velocity
 
     def to_particles(self, particles, mesh, cu_old, vu_old, cu_new, vu_new) -> None:
-        ui = np.empty((particles.n, 2))
-        interpolate_at_particles(particles.pos, particles.cell, mesh.inverse_maps,
-                                 mesh.triangles, cu_new, vu_new, ui)
-        _, mass, mom, _ = adjoint_cell_sums(particles, mesh, vel=ui)
-        su = mom / np.where(mass > 0, mass, 1.0)[:, None]
+        oc, ov = apply_gram(self.gram, mesh.triangles, cu_new, vu_new, mesh.n_nodes)
+        su = (oc + area_averaging(mesh, transpose=True) @ ov) / self._mass[:, None]
         cu_x = np.ascontiguousarray(2.0 * cu_new - su)
         vu_x = self._averager(cu_x, self._wall_velocity, None)
         pic_flip_update_filtered(particles.pos, particles.cell, particles.vel,
@@ -156,16 +161,18 @@ def area_averaging(mesh, transpose: bool = False) -> sp.csr_matrix:
     return hit[2] if transpose else hit[1]
 
 
-def adjoint_cell_sums(particles, mesh, vel=None):
+def adjoint_cell_sums(particles, mesh, gram: bool = False):
     """Gᵀ applied to the particles' (1, ρ, ρu): per cell the particle count, Σ G ρ, Σ G ρ u
     (n_cells, 2) and Σ G, with G the interpolant's weights (sub-element weights composed with
-    the area-weighted vertex averaging; the wall conditions are left out)."""
-    oc, ov = adjoint_sums(particles.pos, particles.cell, particles.rho,
-                          particles.vel if vel is None else vel,
-                          mesh.inverse_maps, mesh.triangles, mesh.n_cells, mesh.n_nodes,
-                          get_threads())
-    back = area_averaging(mesh, transpose=True) @ ov
-    return (oc[:, 0], oc[:, 2] + back[:, 0], oc[:, 3:5] + back[:, 1:3], oc[:, 5] + back[:, 3])
+    the area-weighted vertex averaging; the wall conditions are left out); and per vertex the
+    P1 count Σ λ_v(x_p); last, with ``gram``, the cells' Gram matrices of the weights
+    (n_cells, 10) for ``apply_gram`` (else an empty array)."""
+    oc, ov, og = adjoint_sums(particles.pos, particles.cell, particles.rho, particles.vel,
+                              mesh.inverse_maps, mesh.triangles, mesh.n_cells, mesh.n_nodes,
+                              get_threads(), gram is not None)
+    back = area_averaging(mesh, transpose=True) @ ov[:, :4]
+    return (oc[:, 0], oc[:, 2] + back[:, 0], oc[:, 3:5] + back[:, 1:3], oc[:, 5] + back[:, 3],
+            ov[:, 4], og)
 
 
 TRANSFERS = {"pic_flip": PicFlip, "pic_flip_adjoint": AdjointPicFlip,

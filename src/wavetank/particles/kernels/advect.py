@@ -28,6 +28,18 @@ def _velocity(x, y, c, imap, nbr, tri, nodes, cu, vu):
     return ux, uy, c
 
 
+@inline
+def _rk3(x, y, k1x, k1y, c1, imap, nbr, tri, nodes, cu, vu, dt):
+    """Ralston's stages 2 and 3 from the first stage's velocity (k1, in cell c1)."""
+    k2x, k2y, c2 = _velocity(x + 0.5 * dt * k1x, y + 0.5 * dt * k1y, c1,
+                             imap, nbr, tri, nodes, cu, vu)
+    k3x, k3y, c3 = _velocity(x + 0.75 * dt * k2x, y + 0.75 * dt * k2y, c2,
+                             imap, nbr, tri, nodes, cu, vu)
+    xn = x + dt * (2.0 * k1x + 3.0 * k2x + 4.0 * k3x) / 9.0
+    yn = y + dt * (2.0 * k1y + 3.0 * k2y + 4.0 * k3y) / 9.0
+    return xn, yn, c3
+
+
 @jit_parallel
 def advect_rk3(pos, cell, imap, nbr, tri, nodes, cu, vu, dt, is_open, status):
     """Moves ``pos`` in place and updates ``cell``; ``status[p]``: 0 inside, 1 left through an
@@ -36,15 +48,29 @@ def advect_rk3(pos, cell, imap, nbr, tri, nodes, cu, vu, dt, is_open, status):
     for p in prange(n):
         x = pos[p, 0]
         y = pos[p, 1]
-        c0 = cell[p]
-        k1x, k1y, c1 = _velocity(x, y, c0, imap, nbr, tri, nodes, cu, vu)
-        k2x, k2y, c2 = _velocity(x + 0.5 * dt * k1x, y + 0.5 * dt * k1y, c1,
-                                 imap, nbr, tri, nodes, cu, vu)
-        k3x, k3y, c3 = _velocity(x + 0.75 * dt * k2x, y + 0.75 * dt * k2y, c2,
-                                 imap, nbr, tri, nodes, cu, vu)
-        xn = x + dt * (2.0 * k1x + 3.0 * k2x + 4.0 * k3x) / 9.0
-        yn = y + dt * (2.0 * k1y + 3.0 * k2y + 4.0 * k3y) / 9.0
+        k1x, k1y, c1 = _velocity(x, y, cell[p], imap, nbr, tri, nodes, cu, vu)
+        xn, yn, c3 = _rk3(x, y, k1x, k1y, c1, imap, nbr, tri, nodes, cu, vu, dt)
         _land(p, xn, yn, c3, pos, cell, imap, nbr, tri, nodes, is_open, status)
+
+
+@jit_parallel
+def advect_rk3_shifted(pos, cell, imap, nbr, tri, nodes, cu, vu, dt, su, sv, is_open, status):
+    """``advect_rk3`` plus a displacement field (``su`` on cells, ``sv`` on vertices: particle
+    shifting) read with the interpolant at the start point, x ← RK3(x) + δ(x): the shift costs
+    one more interpolation in the first stage's cell instead of a pass of its own."""
+    n = pos.shape[0]
+    for p in prange(n):
+        x = pos[p, 0]
+        y = pos[p, 1]
+        c, s, t = walk(x, y, cell[p], imap, nbr, MAX_STEPS)
+        xq, yq = x, y
+        if s != FOUND:
+            xq, yq = clamp_into(imap, tri, nodes, c, x, y)
+        l0, l1, l2 = barycentric(imap, c, xq, yq)
+        k1x, k1y = interpolate(c, l0, l1, l2, tri, cu, vu)
+        dx, dy = interpolate(c, l0, l1, l2, tri, su, sv)
+        xn, yn, c3 = _rk3(x, y, k1x, k1y, c, imap, nbr, tri, nodes, cu, vu, dt)
+        _land(p, xn + dx, yn + dy, c3, pos, cell, imap, nbr, tri, nodes, is_open, status)
 
 
 @inline
