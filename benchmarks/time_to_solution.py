@@ -10,7 +10,9 @@ wall time is what a user waits. ``table1_adaptive`` is Table 1 as printed with
 ``time.step = "adaptive"`` (``wavetank.timestep``; gravity_cfl 0.063, so Δt = 0.01 s) and
 particle shifting (τ = 0.1 s); ``table1_adaptive_50T`` the same for 50 periods (no particle
 snapshots); ``table1_adaptive_mass`` the mass-weighted fit with the default adaptive settings;
-``table1_mass`` that fit at the fixed Δt, for comparison. The figures go into the
+``table1_mass`` that fit at the fixed Δt, for comparison; ``table1_xpic``, ``table1_xpic_adaptive``
+(``_50T``) and ``table2_xpic`` the same cases with wavetank's own transfer (adjoint XPIC, the
+ρ-weighted Eq. 12, particle shifting: issue #5). The figures go into the
 ``time_to_solution`` entry of ``benchmarks/results/bench.json`` (the other entries, written by
 ``benchmarks/run.py``, are kept), with the thread count, steps, wall time, phase times and each
 case's physics figures, and the ratio to the paper's 176 / 180 min on one core.
@@ -33,6 +35,8 @@ from wavetank.output.timeseries import read_csv_series  # noqa: E402
 PAPER_MIN = {"table1": 176.0, "table2": 180.0}
 ADAPTIVE = ["time.step=adaptive", "time.gravity_cfl=0.063", "time.dt=0.01",
             "particles.shift_time=0.1"]
+XPIC = ["transfer.scheme=xpic_adjoint", "solver.projection_weighting=mass",
+        "particles.shift_time=0.1"]
 RUNS = {
     "table1": ("cases/standing_wave.toml", [], "table1"),
     "table1_mass": ("cases/standing_wave.toml", ["transfer.weighting=mass"], "table1"),
@@ -45,6 +49,14 @@ RUNS = {
     "table1_adaptive_mass": ("cases/standing_wave.toml",
                              ["transfer.weighting=mass", "time.step=adaptive"], "table1"),
     "table2": ("cases/solitary_flat_h020.toml", [], "table2"),
+    # wavetank's transfer (issue #5): adjoint XPIC, the ρ-weighted Eq. 12, particle shifting
+    "table1_xpic": ("cases/standing_wave.toml", XPIC, "table1"),
+    "table1_xpic_adaptive": ("cases/standing_wave.toml", XPIC + ADAPTIVE, "table1"),
+    "table1_xpic_adaptive_50T": ("cases/standing_wave.toml",
+                                 XPIC + ADAPTIVE + ["time.end=186.86",
+                                                    "output.particles_interval=0",
+                                                    "output.fields_interval=5"], "table1"),
+    "table2_xpic": ("cases/solitary_flat_h020.toml", XPIC, "table2"),
 }
 KEEP = ["status", "steps", "dt", "dt_smallest", "dt_largest", "wall_seconds", "seconds_per_step",
         "phase_seconds", "threads", "particles", "cells", "period_measured", "period_theory",

@@ -128,3 +128,30 @@ def test_highest_peak_refines_a_sampled_parabola_exactly():
     xc, yc, interior = highest_peak(x, 2.0 - 3.0 * (x - 0.437) ** 2)
     assert interior and xc == pytest.approx(0.437, abs=1e-12) and yc == pytest.approx(2.0)
     assert highest_peak(x, x)[2] is False              # maximum at the last sample
+
+
+def test_fit_pulse_recovers_a_noisy_solitary_crest_that_the_peak_sample_overestimates():
+    """A sech² pulse sampled like a Table 2 gauge (H = 0.06 m, w = 0.42 s, every 0.01 s) with
+    the particles' ±1.5% noise: the fit's height is within 1% of H (about 3 σ for three
+    parameters from ~75 samples) and its crest time within 0.01 s; the largest sample sits
+    above H by about two noise deviations (the bias the fit removes)."""
+    from wavetank.diagnostics.analysis import fit_pulse, highest_peak
+    rng = np.random.default_rng(3)
+    t = np.arange(0.0, 8.0, 0.01)
+    H, t0, w = 0.06, 4.123, 0.42
+    clean = H / np.cosh((t - t0) / w) ** 2
+    eta = clean + rng.normal(scale=0.015 * H, size=t.size)
+    f = fit_pulse(t, eta)
+    assert f["success"] and 50 < f["samples"] < 90
+    assert f["height"] == pytest.approx(H, rel=0.01)
+    assert f["x0"] == pytest.approx(t0, abs=0.01)
+    assert f["width"] == pytest.approx(w, rel=0.03)
+    assert f["rms_residual"] == pytest.approx(0.015 * H, rel=0.2)
+    assert highest_peak(t, eta)[1] > 1.02 * H
+    # without noise the fit is exact
+    g = fit_pulse(t, clean)
+    assert g["height"] == pytest.approx(H, rel=1e-6) and g["x0"] == pytest.approx(t0, abs=1e-6)
+    # too few samples above half the peak: the three-point peak, flagged
+    spike = np.zeros(50)
+    spike[20] = 1.0
+    assert fit_pulse(np.arange(50.0), spike)["success"] is False

@@ -625,7 +625,12 @@ def standing_wave_metrics(case: Case, t, e, eta_mid, depth) -> dict:
 
 
 def solitary_metrics(case: Case, model: Model, diag: Diagnostics, t_profile: float = 8.0) -> dict:
-    """Crest height and position from the profile at ``t_profile``, celerity from the gauges."""
+    """Crest height and position from the profile at ``t_profile``, celerity from the gauges.
+
+    Each crest is a least-squares fit of A sech²((x − x0)/w) to the upper half of the pulse
+    (``analysis.fit_pulse``): the particles' η is noisy (about ±1.5% of H sample to sample),
+    and the largest sample is biased upwards by that noise. The largest samples (refined by a
+    parabola) are kept as ``*_peak_sample``."""
     from .waves import exact_celerity, first_order
 
     H, d, g = case.wavemaker.height, case.initial.depth, case.fluid.gravity
@@ -638,10 +643,13 @@ def solitary_metrics(case: Case, model: Model, diag: Diagnostics, t_profile: flo
     t0 = getattr(model.wavemaker, "t0", None)
     prof = diag.profiles.get(round(t_profile, 9))
     if prof is not None:
-        xc, ec, _ = analysis.highest_peak(*prof)
-        out["crest_height_t8"] = float(ec)
-        out["crest_height_t8_over_target"] = float(ec / H)
-        out["crest_position_t8"] = float(xc)
+        fit = analysis.fit_pulse(*prof)
+        _, ep, _ = analysis.highest_peak(*prof)
+        out["crest_height_t8"] = fit["height"]
+        out["crest_height_t8_over_target"] = fit["height"] / H
+        out["crest_height_t8_peak_sample_over_target"] = float(ep / H)
+        out["crest_fit_rms_residual_t8_over_target"] = fit["rms_residual"] / H
+        out["crest_position_t8"] = fit["x0"]
         if t0 is not None:
             out["crest_position_theory_t8"] = float(wave1.c * (t_profile - t0))
             out["crest_position_theory_exact_celerity_t8"] = float(
@@ -651,14 +659,16 @@ def solitary_metrics(case: Case, model: Model, diag: Diagnostics, t_profile: flo
     for j, xg in enumerate(diag.gauge_x):
         if xg <= 0.0 or xg >= case.domain.length:
             continue
-        tc, hc, interior = analysis.highest_peak(t, eta[:, j])
-        if interior and hc > 0.5 * H:
-            peaks.append((float(xg), tc, hc))
+        tp, hp, interior = analysis.highest_peak(t, eta[:, j])
+        if interior and hp > 0.5 * H:
+            fit = analysis.fit_pulse(t, eta[:, j])
+            peaks.append((float(xg), fit["x0"], fit["height"], hp))
     peaks.sort()
-    out["height_at_gauges"] = {f"x{xg:g}": h / H for xg, _, h in peaks}
-    out["crest_time_at_gauges"] = {f"x{xg:g}": tc for xg, tc, _ in peaks}
+    out["height_at_gauges"] = {f"x{xg:g}": h / H for xg, _, h, _ in peaks}
+    out["height_at_gauges_peak_sample"] = {f"x{xg:g}": hp / H for xg, _, _, hp in peaks}
+    out["crest_time_at_gauges"] = {f"x{xg:g}": tc for xg, tc, _, _ in peaks}
     if len(peaks) >= 2:
-        (xa, ta, _), (xb, tb, _) = peaks[0], peaks[-1]
+        (xa, ta, _, _), (xb, tb, _, _) = peaks[0], peaks[-1]
         out["celerity_measured"] = (xb - xa) / (tb - ta)
         out["celerity_gauges"] = [xa, xb]
     return out

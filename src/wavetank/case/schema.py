@@ -150,7 +150,7 @@ class Solver(_Table):
     projection_weighting: Literal["volume", "mass"] = Field(
         "volume", description="Eq. 12's inner product: 'volume' (as printed) or 'mass' "
         "(ρ-weighted: ∫ ρ r·s = ∫ ∇p·s, so the water's correction is not mixed with the "
-        "air's at the surface; refactorised each step)")
+        "air's at the surface; solved each step by Jacobi-CG, at most 28 iterations)")
     pressure_method: Literal["auto", "banded", "superlu"] = Field(
         "auto", description="pressure factorisation: 'banded' (Cholesky after a reverse "
         "Cuthill–McKee ordering: Table 2 3.3 ms, Table 1 1.7 ms per factor + solve), "

@@ -1,6 +1,8 @@
 """Post-processing of gauge records: standing-wave fits, crest picking, interpolation, linear theory."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.optimize import least_squares
 
@@ -130,6 +132,44 @@ def highest_peak(x, y) -> tuple[float, float, bool]:
     den = y0 - 2.0 * y1 + y2
     off = 0.5 * (y0 - y2) / den if den < 0 else 0.0
     return float(x[i] + off * (x[1] - x[0])), float(y1 - 0.25 * (y0 - y2) * off), True
+
+
+def fit_pulse(x, y, level: float = 0.5) -> dict:
+    """Least-squares fit of a solitary pulse y = A sech²((x − x0) / w) to the samples of the
+    highest peak's upper part (those of its contiguous stretch with y above ``level`` times the
+    peak sample). ``x`` is time at a gauge or position along a profile.
+
+    Why: η from particles carries sample-to-sample noise (about ±1.5% of H on Table 2), and the
+    largest sample, even refined by a parabola through three, is biased upwards by it. The fit
+    uses every sample of the crest's upper half (about 70 at a gauge), so its noise averages
+    out. Returns ``x0``, ``height`` A, ``width`` w, ``rms_residual``, ``samples`` and ``success``
+    (False with the three-point peak when there are fewer than 5 samples or the fit fails)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    xp, yp, _ = highest_peak(x, y)
+    i = int(np.argmax(y))
+    lo, hi = i, i
+    while lo > 0 and y[lo - 1] > level * y[i]:
+        lo -= 1
+    while hi < len(y) - 1 and y[hi + 1] > level * y[i]:
+        hi += 1
+    xs, ys = x[lo:hi + 1], y[lo:hi + 1]
+    fallback = {"x0": xp, "height": yp, "width": float("nan"), "rms_residual": float("nan"),
+                "samples": int(xs.size), "success": False}
+    if xs.size < 5 or not yp > 0:
+        return fallback
+    # half height of A sech²(s/w) at s = 0.8814 w
+    w0 = max(0.5 * (xs[-1] - xs[0]) / 0.8814 * math.sqrt(1.0 - level) / math.sqrt(0.5),
+             2.0 * (x[1] - x[0]))
+
+    def residual(q):
+        return q[1] / np.cosh((xs - q[0]) / q[2]) ** 2 - ys
+
+    sol = least_squares(residual, [xp, yp, w0], x_scale=[w0, yp, w0])
+    if not sol.success or not (xs[0] <= sol.x[0] <= xs[-1]) or not sol.x[2] > 0:
+        return fallback
+    return {"x0": float(sol.x[0]), "height": float(sol.x[1]), "width": float(sol.x[2]),
+            "rms_residual": float(np.sqrt(np.mean(sol.fun ** 2))), "samples": int(xs.size),
+            "success": True}
 
 
 def value_at(t, y, t0: float) -> float:
