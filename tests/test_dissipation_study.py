@@ -40,3 +40,45 @@ def test_dissipation_study_runs_and_measures_the_initial_fundamental(tmp_path):
     assert series["E_wave"][0] == pytest.approx(1.0, rel=0.03)
     assert 0.0 < r["scatter_first"] < 0.5
     assert rep["convergence_rate_of_loss"] == {"mass": {}}
+
+
+def _load_script(path: Path, name: str):
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_stability_script_runs_and_summarises_per_period(tmp_path):
+    """validation/stability.py on the coarse mesh for 2 periods: it runs the default variant
+    (adjoint XPIC), writes its JSON and figure, and its per-period summary starts at the
+    initial wave energy (E_wave(0) = E0 for the cosine, within the columns' averaging)."""
+    mod = _load_script(ROOT / "validation" / "stability.py", "stability")
+    assert mod.main(["--periods", "2", "--sample", "0.1", "--set", "mesh.nx=20",
+                     "--set", "mesh.ny=10", "--set", "particles.spacing=0.1",
+                     "--set", "time.dt=0.005", "--tag", "smoke", "--out", str(tmp_path)]) == 0
+    rep = json.loads((tmp_path / "xpic_shift_smoke" / "stability.json").read_text())
+    assert (tmp_path / "xpic_shift_smoke" / "stability.png").stat().st_size > 0
+    assert rep["status"] == "completed" and rep["periods_completed"] == 2
+    e = rep["wave_energy_at_period_ends"]
+    assert len(e) == 3 and e[0] == pytest.approx(1.0, rel=0.03)
+    assert e[2] < e[0]                       # a dissipative transfer: it loses, never gains
+    assert len(rep["scatter_median_per_period"]) == 2
+    assert all(0.0 < s < 1.0 for s in rep["scatter_median_per_period"])
+
+
+def test_step_cost_script_writes_its_ratios(tmp_path):
+    """benchmarks/step_cost.py on a tiny mesh (no timing is checked: only that it runs every
+    variant and stores the ratios to the paper's step)."""
+    mod = _load_script(ROOT / "benchmarks" / "step_cost.py", "step_cost")
+    bench = tmp_path / "bench.json"
+    bench.write_text(json.dumps({"kept": 1}))
+    mod.main(["--steps", "3", "--warmup", "1", "--reps", "1", "--set", "mesh.nx=20",
+              "--set", "mesh.ny=10", "--set", "particles.spacing=0.1",
+              "--bench", str(bench)])
+    d = json.loads(bench.read_text())
+    assert d["kept"] == 1
+    v = d["step_cost"]["variants"]
+    assert set(v) == {"paper", "paper_shift", "adjoint_shift", "xpic_shift"}
+    assert v["paper"]["ratio_to_paper"] == 1.0
+    assert all(r["ms_per_step"] > 0 and "advect" in r["phases_ms"] for r in v.values())

@@ -20,13 +20,20 @@ from wavetank.particles import WATER
 G = 9.81
 
 
-def rest_tank(depth: float, project: bool):
+# the paper's scheme (P0 cell means, Eq. 12 as printed, no shifting)
+PAPER_SCHEME = {"transfer": {"scheme": "pic_flip"}, "particles": {"shift_time": 0.0},
+                "solver": {"projection_weighting": "volume"}}
+
+
+def rest_tank(depth: float, project: bool, scheme: dict | None = None):
+    scheme = PAPER_SCHEME if scheme is None else scheme
     return build_model(case_from_dict({
         "domain": {"length": 2.0, "height": 2.0},
         "mesh": {"nx": 10, "ny": 10, "diagonal": "right"},
         "initial": {"depth": depth, "surface": "flat"},
-        "particles": {"spacing": 0.02},
-        "solver": {"project_gradient": project},
+        "particles": {"spacing": 0.02, **scheme.get("particles", {})},
+        "transfer": scheme.get("transfer", {}),
+        "solver": {"project_gradient": project, **scheme.get("solver", {})},
         "time": {"dt": 0.005, "end": 1.0},
     }))
 
@@ -40,6 +47,23 @@ def test_tank_at_rest_with_interface_on_cell_edges_stays_exactly_at_rest(project
         m.step(0.005)
     assert np.abs(m.particles.vel).max() < 1e-10
     assert np.abs(m.last.cell_u).max() < 1e-10
+
+
+def test_tank_at_rest_with_the_default_adjoint_transfer_has_bounded_spurious_currents():
+    """A known limit of the adjoint transfers (the default): their cell density Gᵀm / Gᵀ1
+    reaches into the neighbouring cells through the vertex weights, so even with the interface
+    on a mesh line the two triangles of a rectangle get different densities, which no P1
+    pressure balances. The tank at rest then stirs. Measured after 20 steps (0.1 s), maxima
+    over the particles: water 0.084, air 0.215 m/s (the paper's scheme: 1e-15, as above; its
+    P0 cell-mean density made xpic blow up on the standing wave). This pins the size, so a
+    change that makes it worse shows."""
+    m = rest_tank(1.0, True, scheme={})
+    water = m.particles.phase == WATER
+    for _ in range(20):
+        m.step(0.005)
+    speed = np.linalg.norm(m.particles.vel, axis=1)
+    assert 0.0 < speed[water].max() < 0.12
+    assert speed[~water].max() < 0.3
 
 
 def test_tank_at_rest_interface_cutting_cells_eq12_suppresses_spurious_velocity():
@@ -65,7 +89,10 @@ def test_tank_at_rest_interface_cutting_cells_eq12_suppresses_spurious_velocity(
 
 
 def reduced_standing_wave(weighting: str, end: float):
-    case = load_case(None, [f"transfer.weighting={weighting}", f"time.end={end}",
+    """The built-in case with the paper's transfer (``pic_flip``) and the given P0 fit."""
+    case = load_case(None, ["transfer.scheme=pic_flip", "particles.shift_time=0",
+                            "solver.projection_weighting=volume",
+                            f"transfer.weighting={weighting}", f"time.end={end}",
                             "output.fields_interval=1000", "output.particles_interval=1000",
                             "output.plots=false", "output.progress=false"])
     return case
@@ -119,7 +146,7 @@ def test_volume_correction_stops_the_water_crowding(tmp_path):
 
 
 @pytest.mark.parametrize("scheme, extra", [
-    ("pic_flip_adjoint", []),
+    ("pic_flip_adjoint", ["solver.projection_weighting=volume"]),
     ("xpic_adjoint", ["solver.projection_weighting=mass"]),
 ])
 def test_reduced_standing_wave_adjoint_transfers_never_gain_energy(tmp_path, scheme, extra):

@@ -93,7 +93,11 @@ def test_probes_read_the_hydrostatic_pressure_and_the_wall_force(tmp_path):
     """A tank at rest (interface on a mesh line): p(y) = ρ_w g (d − y) + ρ_a g (h_top − d)
     relative to the reference node at the top, and ∫ p dy on the far wall is the same
     hydrostatic profile integrated (the P1 pressure is exact for it)."""
-    case = load_case(None, ["initial.surface=flat", "initial.amplitude=0", "time.end=0.05",
+    # the paper's transfer keeps a tank at rest exactly at rest (the default adjoint one stirs
+    # it a little: test_physics.py)
+    case = load_case(None, ["transfer.scheme=pic_flip", "particles.shift_time=0",
+                            "solver.projection_weighting=volume",
+                            "initial.surface=flat", "initial.amplitude=0", "time.end=0.05",
                             "mesh.nx=20", "mesh.ny=10", "particles.spacing=0.1",
                             "probes.points=[[10.0, 2.0], [7.0, 8.0]]", "probes.wall_force=true",
                             "output.interval=0.01"] + NO_FILES)
@@ -109,9 +113,11 @@ def test_probes_read_the_hydrostatic_pressure_and_the_wall_force(tmp_path):
 
 
 def test_damping_zone_takes_energy_out_of_the_wave(tmp_path):
-    """The built-in standing wave (coarsened) with a 5 m damping zone at the far wall loses most
-    of its energy within about one period; without it, it keeps it. Measured after 4 s: 0.88
-    of E0 without the zone, 0.35 with it."""
+    """The built-in standing wave (coarsened) with a 5 m damping zone at the far wall loses
+    much of its energy within about one period; without it, it keeps most of it. Measured
+    after 4 s with the defaults (adjoint XPIC, shifting): 0.84 of E0 without the zone, 0.52
+    with it. (With the paper's transfer and no shifting it read 0.88 and 0.35, but without
+    shifting the particles' crowding counts as lost potential energy: 1.13 and 0.56 with it.)"""
     left = {}
     for length in (0.0, 5.0):
         case = load_case(None, ["mesh.nx=20", "mesh.ny=10", "particles.spacing=0.1",
@@ -120,7 +126,7 @@ def test_damping_zone_takes_energy_out_of_the_wave(tmp_path):
         cols, e = read_csv_series(tmp_path / f"L{length}" / "energy.csv")
         left[length] = e[-1, cols.index("total")]
     assert left[0.0] > 0.8
-    assert left[5.0] < 0.5 * left[0.0]
+    assert left[5.0] < 0.7 * left[0.0]
 
 
 NO_FILES = ["output.fields_interval=0", "output.particles_interval=0", "output.plots=false",

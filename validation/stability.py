@@ -112,6 +112,8 @@ def main(argv=None) -> int:
     except BlowUpError as err:
         s = {"status": "failed", "reason": str(err).splitlines()[0]}
     wall = time.perf_counter() - t0
+    if rec.rows[-1][0] < sim.model.time:
+        rec(sim.model)                     # the end of the run, between two samples
     t, ke, pe, pe_wave, a1, scatter = (np.array(c) for c in zip(*rec.rows))
     a, L, g = case.initial.amplitude, case.domain.length, case.fluid.gravity
     E0 = case.fluid.rho_water * g * a * a * L / 4.0

@@ -124,19 +124,24 @@ class Initial(_Table):
 
 class Particles(_Table):
     spacing: float = Field(gt=0, description="lattice spacing Δx_p of the seeded particles (m)")
-    shift_time: float = Field(0.0, ge=0, description="particle shifting: τ (s) over which "
+    shift_time: float = Field(0.1, ge=0, description="particle shifting: τ (s) over which "
                               "crowded or sparse particles are spread out again (positions "
-                              "only; see wavetank.particles.shifting); 0: off")
+                              "only; see wavetank.particles.shifting); 0: off (the paper)")
 
 
 class Transfer(_Table):
     """Particle ↔ mesh transfer, chosen by name from the registry in ``wavetank.transfer``."""
 
-    scheme: Literal["pic_flip", "pic_flip_adjoint", "xpic_adjoint"] = "pic_flip"
+    scheme: Literal["pic_flip", "pic_flip_adjoint", "xpic_adjoint"] = Field(
+        "xpic_adjoint", description="'pic_flip': the paper's (Eqs. 4–5, 10); "
+        "'pic_flip_adjoint': particle → mesh as the transpose of the interpolant; "
+        "'xpic_adjoint' (the default, it measures best: Table 1 loses 7.3% of its wave energy "
+        "in 4 periods against the paper scheme's 83%): the same with XPIC(2) as the PIC part")
     pic_fraction: float = Field(0.02, ge=0.0, le=1.0, description="α in Eq. 10")
     weighting: Literal["unweighted", "mass"] = Field(
-        "mass", description="P0 velocity fit: 'mass' (ρ-weighted: cell momentum / cell mass; "
-        "the default, it measures best) or 'unweighted' (Eq. 5 as printed, for reproduction)")
+        "mass", description="pic_flip's P0 velocity fit: 'mass' (ρ-weighted: cell momentum / "
+        "cell mass) or 'unweighted' (Eq. 5 as printed, for reproduction); the adjoint "
+        "transfers are always mass weighted")
     vertex_weighting: Literal["area", "mass"] = Field(
         "area", description="cell → vertex averaging of the interpolant (Fig. 1b): 'area' or "
         "'mass' (ρ A weighted: a surface vertex takes the water's velocity, not the mean of "
@@ -148,7 +153,7 @@ class Transfer(_Table):
 class Solver(_Table):
     project_gradient: bool = Field(True, description="Eq. 12: L2-project (1/ρ)∇p onto P1")
     projection_weighting: Literal["volume", "mass"] = Field(
-        "volume", description="Eq. 12's inner product: 'volume' (as printed) or 'mass' "
+        "mass", description="Eq. 12's inner product: 'volume' (as printed) or 'mass' (the default) "
         "(ρ-weighted: ∫ ρ r·s = ∫ ∇p·s, so the water's correction is not mixed with the "
         "air's at the surface; solved each step by Jacobi-CG, at most 28 iterations)")
     pressure_method: Literal["auto", "banded", "superlu"] = Field(

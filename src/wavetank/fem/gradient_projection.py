@@ -81,10 +81,10 @@ class GradientProjector:
         # of a factorisation per step
         r, its = weighted_mass_solve(np.ascontiguousarray(weight, dtype=np.float64), m.areas,
                                      m.triangles, rhs, RTOL)
-        if its < 0:
+        if its < 0 and np.isfinite(rhs).all():
             bad = np.flatnonzero(~(weight > 0))
             raise FloatingPointError(
                 "the ρ-weighted projection (Eq. 12) did not converge: "
                 + (f"{bad.size} cells have a density ≤ 0 or NaN (first: cell {bad[0]})"
                    if bad.size else "a cell area is not positive (the mesh folded?)"))
-        return r
+        return r       # non-finite input: passed on, for the run's guard to report

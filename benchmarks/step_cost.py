@@ -1,0 +1,100 @@
+#!/usr/bin/env python
+"""Cost of one time step per transfer, against the paper's (issue #5: "no more than 1.5× the
+step cost of the paper's transfer").
+
+    python benchmarks/step_cost.py [--steps 150] [--reps 3] [--case cases/standing_wave.toml]
+
+Builds the model of the case (Table 1 by default: 80 × 40 × 2 cells, 500 000 particles) once
+per variant of ``validation/dissipation.py`` (the paper's scheme as printed; with particle
+shifting; the adjoint transfer + shifting; adjoint XPIC + the ρ-weighted Eq. 12 + shifting),
+takes ``--warmup`` steps, then times ``--steps`` steps at the case's Δt. The variants are
+interleaved ``--reps`` times and each keeps its least time per step, so a burst of foreign load
+on the shared machine inflates one repetition, not the ratio. The ratios are measured in this
+one run. Writes the ``step_cost`` entry of ``benchmarks/results/bench.json`` (other entries
+kept) with ms per step, the ratio to the paper's, each phase's ms (from the model's timer,
+in the best repetition) and the load average before and after.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
+sys.path.insert(0, str(ROOT / "validation"))
+
+from dissipation import VARIANTS  # noqa: E402
+from wavetank import load_case  # noqa: E402
+from wavetank.build import build_model  # noqa: E402
+from wavetank.jit import get_threads  # noqa: E402
+from wavetank.output.files import atomic_write_json  # noqa: E402
+
+COMPARED = ["paper", "paper_shift", "adjoint_shift", "xpic_shift"]
+
+
+def time_variant(case_path: Path, over: list[str], steps: int, warmup: int) -> tuple[float, dict]:
+    case = load_case(case_path, over)
+    model = build_model(case)
+    dt = case.time.dt
+    for _ in range(warmup):
+        model.step(dt)
+    model.timer.seconds = {}
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        model.step(dt)
+    per_step = (time.perf_counter() - t0) / steps
+    return per_step, {k: 1000.0 * v / steps for k, v in model.timer.seconds.items()}
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--case", default=str(ROOT / "cases" / "standing_wave.toml"))
+    ap.add_argument("--steps", type=int, default=150)
+    ap.add_argument("--warmup", type=int, default=20)
+    ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--variants", default=",".join(COMPARED))
+    ap.add_argument("--set", dest="overrides", action="append", default=[],
+                    help="extra case overrides for every variant (smoke tests only)")
+    ap.add_argument("--bench", default=str(ROOT / "benchmarks" / "results" / "bench.json"))
+    args = ap.parse_args(argv)
+    names = args.variants.split(",")
+    if "paper" not in names:
+        ap.error("the variants must include 'paper' (the ratios are to it)")
+    load_before = os.getloadavg()
+    best: dict[str, tuple[float, dict]] = {}
+    for rep in range(args.reps):
+        for name in names:
+            per_step, phases = time_variant(Path(args.case), VARIANTS[name] + args.overrides,
+                                            args.steps, args.warmup)
+            print(f"rep {rep}  {name:14s} {1000 * per_step:7.2f} ms/step", flush=True)
+            if name not in best or per_step < best[name][0]:
+                best[name] = (per_step, phases)
+    base = best["paper"][0]
+    result = {
+        "case": str(Path(args.case).resolve().relative_to(ROOT)) if Path(args.case).resolve()
+        .is_relative_to(ROOT) else args.case,
+        "overrides": args.overrides, "threads": get_threads(), "steps": args.steps,
+        "warmup": args.warmup, "reps": args.reps, "load_average_before": load_before,
+        "load_average_after": os.getloadavg(), "date": time.strftime("%Y-%m-%dT%H:%M:%S"),
+        "variants": {name: {"overrides": VARIANTS[name], "ms_per_step": 1000.0 * t,
+                            "ratio_to_paper": t / base,
+                            "phases_ms": {k: round(v, 3) for k, v in ph.items()}}
+                     for name, (t, ph) in best.items()},
+    }
+    print(f"\n{'variant':14s} {'ms/step':>8s} {'× paper':>8s}")
+    for name, r in result["variants"].items():
+        print(f"{name:14s} {r['ms_per_step']:8.2f} {r['ratio_to_paper']:8.2f}")
+    bench = Path(args.bench)
+    data = json.loads(bench.read_text()) if bench.exists() else {}
+    data["step_cost"] = result
+    bench.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(bench, data)
+    return result
+
+
+if __name__ == "__main__":
+    main()
