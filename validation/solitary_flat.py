@@ -12,7 +12,11 @@ Runs ``cases/solitary_flat_h020.toml`` and ``cases/solitary_flat_h035.toml`` (50
   gauges and exact), volume drift, particle counts and wall time for every run.
 
 Variants: ``paper`` (Eq. 5 as printed, first-order Goring paddle), ``mass`` (density-weighted P0
-fit), ``mass_grimshaw`` (and a third-order paddle). Expected: about 5 min per run on two cores.
+fit), ``mass_grimshaw`` (and a third-order paddle), ``xpic`` and ``xpic_grimshaw`` (wavetank's
+default transfer: adjoint XPIC, the ρ-weighted Eq. 12, particle shifting, with either paddle).
+Crest heights, positions and times are sech² fits to each pulse's upper half (the largest
+samples are in ``*_peak_sample``; runs recorded before stop 13 have the largest samples only).
+Expected: about 5 min per run on two cores.
 
     python validation/solitary_flat.py                               # all variants
     python validation/solitary_flat.py --variants mass --heights 020
@@ -32,15 +36,22 @@ from wavetank.output.timeseries import read_csv_series
 from wavetank.waves import first_order, grimshaw_third_order
 
 ROOT = Path(__file__).resolve().parents[1]
+XPIC = ["transfer.scheme=xpic_adjoint", "solver.projection_weighting=mass",
+        "particles.shift_time=0.1"]
 VARIANTS = {
     "paper": ["transfer.weighting=unweighted", "wavemaker.theory=first_order"],
     "mass": ["transfer.weighting=mass", "wavemaker.theory=first_order"],
     "mass_grimshaw": ["transfer.weighting=mass", "wavemaker.theory=grimshaw"],
+    # wavetank's default transfer (adjoint XPIC, ρ-weighted Eq. 12, particle shifting)
+    "xpic": XPIC + ["wavemaker.theory=first_order"],
+    "xpic_grimshaw": XPIC + ["wavemaker.theory=grimshaw"],
 }
 KEYS = ["status", "target_height", "crest_height_t8", "crest_height_t8_over_target",
         "crest_position_t8", "crest_position_theory_t8",
         "crest_position_theory_exact_celerity_t8", "celerity_measured", "celerity_theory",
-        "celerity_sqrt_g_d_plus_h", "height_at_gauges", "crest_time_at_gauges", "volume_drift",
+        "celerity_sqrt_g_d_plus_h", "height_at_gauges", "height_at_gauges_peak_sample",
+        "crest_height_t8_peak_sample_over_target", "crest_fit_rms_residual_t8_over_target",
+        "crest_time_at_gauges", "volume_drift",
         "particles_water", "particles_water_initial", "particles_created", "particles_removed",
         "wall_seconds", "steps", "particles", "cells", "phase_seconds", "wavemaker"]
 
@@ -81,6 +92,9 @@ def _derived(s: dict) -> dict:
         d["t0"] = w.get("t0")
     if s.get("celerity_measured"):
         d["celerity_error"] = s["celerity_measured"] / s["celerity_theory"] - 1
+    h = s.get("height_at_gauges") or {}
+    if "x3" in h and "x12" in h:
+        d["height_12m_over_3m"] = h["x12"] / h["x3"]       # issue #5: at least 0.98
     return d
 
 
