@@ -22,7 +22,11 @@ The rule (``new_dt``), for cells of size h_c = √(2 A_c) (the edge of a right-t
    and each carries a fixed mass in the energy. With ``particles.shift_time = 0.1`` s, Table 1
    as printed (Eq. 5, α = 0.02) at gravity_cfl 0.063 (Δt = 0.01 s, 1500 steps) loses 20.9% of
    the particles' energy in 4 periods, against 97.0% without shifting and 89.9% at the fixed
-   Δt = 0.001 s (the gauge's 4th-crest ratio: 0.86, 0.58 and 0.47).
+   Δt = 0.001 s (the gauge's 4th-crest ratio: 0.86, 0.58 and 0.47). With the default
+   transfer (adjoint XPIC, ρ-weighted Eq. 12, shifting) the same adaptive run loses 1.0% in
+   4 periods (7.3% at the fixed Δt, where α/Δt is 10 times larger), its period is 3.7606 s
+   against 3.7611 s at the fixed Δt, and over 50 periods (18 696 steps) it keeps 0.88 of its
+   wave energy with a flat velocity scatter (``validation/stability.py``).
 3. **Smoothness.** Δt grows at most by ``max_growth`` per step (it may fall at once) and never
    exceeds ``dt_max``. The growth is from the rule's own last value: a step that ``land``
    shortened does not restart it (it did until stop 12, which held Δt below about 0.008 s
