@@ -157,9 +157,8 @@ def fit_pulse(x, y, level: float = 0.5) -> dict:
                 "samples": int(xs.size), "success": False}
     if xs.size < 5 or not yp > 0:
         return fallback
-    # half height of A sech²(s/w) at s = 0.8814 w
-    w0 = max(0.5 * (xs[-1] - xs[0]) / 0.8814 * math.sqrt(1.0 - level) / math.sqrt(0.5),
-             2.0 * (x[1] - x[0]))
+    # A sech²(s/w) falls to ``level`` A at s = w arccosh(1/√level): the stretch's half span
+    w0 = max(0.5 * (xs[-1] - xs[0]) / math.acosh(1.0 / math.sqrt(level)), 2.0 * (x[1] - x[0]))
 
     def residual(q):
         return q[1] / np.cosh((xs - q[0]) / q[2]) ** 2 - ys
