@@ -136,10 +136,12 @@ def test_tangential_kernel_matches_its_twin():
     vd = rng.normal(size=(mesh.n_nodes, 2))
     gphi = rng.normal(size=(mesh.n_cells, 2)) * (rng.uniform(size=(mesh.n_cells, 1)) < 0.3)
     h = np.sqrt(2.0 * mesh.areas)
-    d1, vd1 = d.copy(), vd.copy()
-    tangential_at_surface(d1, vd1, gphi, mesh.areas, mesh.triangles, h, 0.02)
-    # the obvious twin
     flag = np.linalg.norm(gphi, axis=1) * h > 0.02
+    flag[:7] = True                  # flagged cells with ∇φ = 0 are left alone
+    gphi[:7] = 0.0
+    d1, vd1 = d.copy(), vd.copy()
+    tangential_at_surface(d1, vd1, gphi, mesh.areas, mesh.triangles, flag)
+    # the obvious twin
     n = gphi / np.maximum(np.linalg.norm(gphi, axis=1), 1e-300)[:, None]
     d2 = d - np.where(flag[:, None], np.sum(d * n, axis=1)[:, None] * n, 0.0)
     acc = np.zeros_like(vd)

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from wavetank import Simulation, load_case
-from wavetank.diagnostics.wave_analysis import (incident_reflected, mean_height, spectral_hs,
+from wavetank.diagnostics.wave_analysis import (harmonic_heights, incident_reflected,
+                                                mean_height, spectral_hs,
                                                 spectrum, zero_crossing_heights)
 from wavetank.output.timeseries import read_csv_series
 from wavetank.waves.linear import (irregular_components, jonswap, period_of,
@@ -62,6 +63,23 @@ def test_zero_crossing_heights_of_a_sinusoid():
     _, H = zero_crossing_heights(t, 0.03 * np.sin(2 * np.pi * t / 1.3 + 0.4))
     np.testing.assert_allclose(H, 0.06, rtol=1e-4)
     assert mean_height(t, 0.03 * np.sin(2 * np.pi * t / 1.3), 5, 15) == pytest.approx(0.06, rel=1e-4)
+
+
+def test_harmonic_heights_separate_a_second_harmonic():
+    """A Stokes-like record with a free second harmonic (a₂ = 0.3 a₁, its phase drifting) and
+    a set-down: the fit returns 2a₁, 2a₂ and the mean, while the crest-to-trough height is off
+    by the second harmonic's share."""
+    T, a1, a2 = 1.7, 0.02, 0.006
+    t = np.linspace(0, 30, 30001)
+    w = 2 * np.pi / T
+    eta = -0.001 + a1 * np.cos(w * t + 0.3) + a2 * np.cos(2 * w * t + 1.9)
+    h = harmonic_heights(t, eta, T, 5.0, 29.0)
+    assert h["first"] == pytest.approx(2 * a1, rel=1e-6)
+    assert h["second"] == pytest.approx(2 * a2, rel=1e-5)
+    assert h["mean"] == pytest.approx(-0.001, abs=1e-7)
+    assert h["periods"] == 14
+    assert abs(mean_height(t, eta, 5.0, 29.0) / (2 * a1) - 1) > 0.05
+    assert harmonic_heights(t, eta, T, 5.0, 6.0) is None
 
 
 def test_spectral_hs_of_a_synthetic_sea():

@@ -50,6 +50,10 @@ VARIANTS = {
                                "particles.shift_surface=tangential"],
     "xpic_grimshaw_tangential": XPIC + ["wavemaker.theory=grimshaw",
                                         "particles.shift_surface=tangential"],
+    # tangential, plus a slow free part that undoes the crowding it leaves (shift_slow_time)
+    "xpic_grimshaw_tangential_slow": XPIC + ["wavemaker.theory=grimshaw",
+                                             "particles.shift_surface=tangential",
+                                             "particles.shift_slow_time=4.0"],
 }
 KEYS = ["status", "target_height", "crest_height_t8", "crest_height_t8_over_target",
         "crest_position_t8", "crest_position_theory_t8",

@@ -50,34 +50,41 @@ def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81) -> l
     wave height with the still-water line on a row of nodes (the default transfer is not at
     rest when the surface cuts a row of cells: a still 0.5 m tank with the line 0.14 of a row
     off lost 2–3% of its surface volume in 10 s, on a row it changed by under 1%); air above
-    to 0.7 m or more; 4 particles per wave height; Δt = T/800; a flume of 4 wavelengths with
-    a damping zone of 1.5; gauges at 1 and 2 wavelengths; run until 4 periods have passed the
+    to 0.7 m or more; 4 particles per wave height; Δt = T/800; a flume of 4 wavelengths (more
+    where the groups are fast, below) with a damping zone of 1.5; gauges at 1 and 2 wavelengths, and an array at 1, 1.1 and 1.25
+    (Mansard & Funke's spacings) that splits off the reflected wave; run until 4 periods have passed the
     far gauge after the 3-period ramp and the group's travel."""
     k = kd / depth
     T = period_of(k, depth, g)
     lam = 2 * math.pi / k
     H = min(0.1 * depth, 0.024 * lam)
-    L = 4 * lam
+    cg = group_velocity(k, depth, g)
+    # the damping zone starts far enough out that a wave reflected there and again at the
+    # paddle reaches the first gauge (1 λ) at least 4 periods after the fully ramped train
+    # has settled there: 2 x_z / c_g − 2 T ≥ 5 T (2.5 λ for kd ≥ 2; 3.2 λ at kd = 0.5)
+    x_zone = max(2.5 * lam, 3.5 * T * cg)
+    L = x_zone + 1.5 * lam
     rows = int(math.ceil(1.2 * depth / H))           # rows over the depth
     dy = depth / rows
     ny = int(math.ceil(0.7 / dy))
     height = ny * dy
-    cg = group_velocity(k, depth, g)
     end = 3 * T + 2 * lam / cg + 6 * T
-    return [f"domain.length={L:.6g}", f"domain.height={height:.9g}", f"mesh.nx={int(round(40 * 4))}",
+    return [f"domain.length={L:.6g}", f"domain.height={height:.9g}",
+            f"mesh.nx={int(round(40 * L / lam))}",
             f"mesh.ny={ny}", f"particles.spacing={H / 4:.6g}", f"wavemaker.kind='{paddle}'",
             f"wavemaker.height={H:.6g}", f"wavemaker.period={T:.8g}",
             f"wavemaker.ramp={3 * T:.6g}", f"absorption.length={1.5 * lam:.6g}",
             f"time.dt={T / 800:.6g}", f"time.end={end:.6g}",
-            f"gauges.x=[{lam * (1 + 1e-6):.6g}, {2 * lam:.6g}]", "gauges.array=[]",
+            f"gauges.x=[{lam * (1 + 1e-6):.6g}, {1.1 * lam:.6g}, {1.25 * lam:.6g}, "
+            f"{2 * lam:.6g}]",
+            f"gauges.array=[{lam * (1 + 1e-6):.6g}, {1.1 * lam:.6g}, {1.25 * lam:.6g}]",
             "probes.points=[]", "probes.wall_force=false", "output.fields_interval=0",
             "output.particles_interval=0", "output.plots=false", "output.progress=false",
             "checkpoint.interval=0"]
 
 
-def sweep(kds, paddles, out: Path, overrides, tag: str = "") -> dict:
-    results = ROOT / "validation" / "results"
-    path = results / "wave_trains_sweep.json"
+def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None = None) -> dict:
+    path = path or ROOT / "validation" / "results" / "wave_trains_sweep.json"
     report = json.loads(path.read_text()) if path.exists() else {}
     for paddle in paddles:
         for kd in kds:
@@ -90,14 +97,26 @@ def sweep(kds, paddles, out: Path, overrides, tag: str = "") -> dict:
                  "target_height": s.get("target_height"),
                  "height_over_target_1_wavelength": s.get("generated_height_over_target"),
                  "height_over_target_2_wavelengths": h.get(f"x{2 * s['wavelength']:.6g}"),
-                 "height_at_gauges": h, "height_to_stroke": s["wavemaker"]["height_to_stroke"],
+                 "height_at_gauges": h,
+                 "first_harmonic_over_target_1_wavelength":
+                     s.get("generated_first_harmonic_over_target"),
+                 "first_harmonic_height_at_gauges": s.get("first_harmonic_height_at_gauges"),
+                 "second_over_first_harmonic_at_gauges":
+                     s.get("second_over_first_harmonic_at_gauges"),
+                 "mean_level_at_gauges": s.get("mean_level_at_gauges"),
+                 "incident_height_over_target": (s["incident_height_at_array"] / s["target_height"]
+                                                 if s.get("incident_height_at_array") else None),
+                 "reflection_coefficient": s.get("reflection_coefficient"),
+                 "surface_volume_drift": s.get("surface_volume_drift"),
+                 "height_to_stroke": s["wavemaker"]["height_to_stroke"],
                  "stroke": s["wavemaker"]["stroke"], "cells": s["cells"],
                  "particles": s["particles"], "steps": s["steps"],
                  "wall_seconds": s["wall_seconds"], "overrides": list(overrides)}
             report[name] = r
             print(paddle, kd, json.dumps({k: r[k] for k in (
                 "height_over_target_1_wavelength", "height_over_target_2_wavelengths",
-                "wall_seconds")}), flush=True)
+                "first_harmonic_over_target_1_wavelength", "incident_height_over_target",
+                "reflection_coefficient", "wall_seconds")}), flush=True)
             atomic_write_json(path, report)
     return report
 
@@ -109,6 +128,8 @@ def main(argv=None) -> int:
     ap.add_argument("--paddles", nargs="+", default=["piston", "flap"],
                     choices=["piston", "flap"])
     ap.add_argument("--tag", default="", help="suffix of the sweep's entries (with --set)")
+    ap.add_argument("--report", default=None, help="the sweep's JSON (default: "
+                    "validation/results/wave_trains_sweep.json)")
     ap.add_argument("--cases", nargs="+", default=CASES, choices=CASES)
     ap.add_argument("--out", default=str(ROOT / "validation" / "out" / "wave_trains"))
     ap.add_argument("--set", dest="overrides", action="append", default=[])
@@ -116,7 +137,8 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.sweep:
-        sweep(args.kd, args.paddles, out, args.overrides, args.tag)
+        sweep(args.kd, args.paddles, out, args.overrides, args.tag,
+              Path(args.report) if args.report else None)
         return 0
     results = ROOT / "validation" / "results"
     report_path = results / "wave_trains.json"

@@ -700,7 +700,7 @@ def wave_train_metrics(case: Case, model: Model, diag: Diagnostics) -> dict:
     cg = group_velocity(k, d, g)
     wavelength = 2 * math.pi / k
     out = {"wavelength": wavelength, "kd": k * d, "group_velocity": cg}
-    heights = {}
+    heights, harmonic = {}, {}
     for j, xg in enumerate(diag.gauge_x):
         t_a = wm.ramp + xg / cg + 2 * T
         if t[-1] - t_a < 3 * T:
@@ -710,6 +710,9 @@ def wave_train_metrics(case: Case, model: Model, diag: Diagnostics) -> dict:
             h = wa.mean_height(t[sel], eta[sel, j], t_a, t[-1])
             if h is not None:
                 heights[float(xg)] = h
+            hh = wa.harmonic_heights(t[sel], eta[sel, j], T, t_a, t[-1])
+            if hh is not None:
+                harmonic[float(xg)] = hh
         else:
             f, S = wa.spectrum(t[sel], eta[sel, j], segments=4)
             heights[float(xg)] = wa.spectral_hs(f, S, 0.3 / T, 3.0 / T)
@@ -719,12 +722,23 @@ def wave_train_metrics(case: Case, model: Model, diag: Diagnostics) -> dict:
     target = wm.height if wm.motion == "regular" else wm.hs
     out["target_height"] = target
     out["height_at_gauges"] = {f"x{x:g}": h / target for x, h in heights.items()}
+    if harmonic:
+        # the first harmonic's height (what the transfer function predicts), the second's
+        # over the first, and the mean level (m) over the same whole periods
+        out["first_harmonic_height_at_gauges"] = {f"x{x:g}": h["first"] / target
+                                                  for x, h in harmonic.items()}
+        out["second_over_first_harmonic_at_gauges"] = {
+            f"x{x:g}": h["second"] / h["first"] if h["first"] > 0 else None
+            for x, h in harmonic.items()}
+        out["mean_level_at_gauges"] = {f"x{x:g}": h["mean"] for x, h in harmonic.items()}
     near = [x for x in heights if x >= wavelength * (1 - 1e-6)]
     if near:
         x1 = min(near)
         out["generated_height"] = heights[x1]
         out["generated_height_over_target"] = heights[x1] / target
         out["generated_height_gauge"] = x1
+        if x1 in harmonic:
+            out["generated_first_harmonic_over_target"] = harmonic[x1]["first"] / target
         far = max(heights)
         out["height_far_over_near"] = heights[far] / heights[x1]
         out["height_far_gauge"] = far

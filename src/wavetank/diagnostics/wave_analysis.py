@@ -2,6 +2,10 @@
 
 * ``zero_crossing_heights(t, eta)``: the height (crest − trough) of every wave between
   successive zero up-crossings; ``mean_height`` their mean over a time window.
+* ``harmonic_heights(t, eta, period, t_from, t_to)``: a least-squares fit of the mean, the
+  first and the second harmonic over the whole periods of a window. 2|a₁| is the height
+  linear wavemaker theory predicts; a crest-to-trough height also carries the second
+  harmonics (bound and free), which at kd = 0.5, H/d = 0.1 are 15–30% of a₁.
 * ``spectrum(t, eta)``: the one-sided variance density S(f) (m² s) of a uniformly sampled
   record (periodogram, Hann window, averaged over ``segments``); ``spectral_hs`` = 4 √m0.
 * ``incident_reflected(t, etas, xs, depth)``: the least-squares split of an array of ≥ 2
@@ -37,6 +41,26 @@ def mean_height(t, eta, t_from: float, t_to: float) -> float | None:
     sel = (t >= t_from) & (t <= t_to)
     _, H = zero_crossing_heights(t[sel], eta[sel])
     return float(H.mean()) if H.size else None
+
+
+def harmonic_heights(t, eta, period: float, t_from: float, t_to: float) -> dict | None:
+    """{"first": 2|a₁|, "second": 2|a₂|, "mean": the mean level} of η over the whole periods
+    in [t_from, t_to] (least squares on 1, cos/sin ωt, cos/sin 2ωt); None under one period."""
+    t, eta = np.asarray(t, float), np.asarray(eta, float)
+    n_per = int((t_to - t_from) / period)
+    if n_per < 1:
+        return None
+    sel = (t >= t_to - n_per * period) & (t <= t_to)
+    if sel.sum() < 10:
+        return None
+    w = 2.0 * np.pi / period
+    ts = t[sel]
+    A = np.stack([np.ones_like(ts), np.cos(w * ts), np.sin(w * ts),
+                  np.cos(2 * w * ts), np.sin(2 * w * ts)], axis=1)
+    c, *_ = np.linalg.lstsq(A, eta[sel], rcond=None)
+    return {"first": float(2.0 * np.hypot(c[1], c[2])),
+            "second": float(2.0 * np.hypot(c[3], c[4])), "mean": float(c[0]),
+            "periods": n_per}
 
 
 def spectrum(t, eta, segments: int = 1):

@@ -79,17 +79,19 @@ def p1_counts(pos, cell, imap, tri, n_nodes, nchunks=2):
 
 
 @jit
-def tangential_at_surface(d, vd, gphi, areas, triangles, h, threshold):
-    """Remove the component along n = ∇φ/|∇φ| from the cell displacements ``d`` where
-    |∇φ| h > threshold, and from the vertex displacements ``vd`` of those cells (vertex
-    normal: the area-weighted mean of the flagged cells' ∇φ). In place."""
+def tangential_at_surface(d, vd, gphi, areas, triangles, flag):
+    """Remove the component along n = ∇φ/|∇φ| from the cell displacements ``d`` of the
+    flagged cells, and from the vertex displacements ``vd`` of their vertices (vertex normal:
+    the area-weighted mean of the flagged cells' ∇φ). In place."""
     nc = triangles.shape[0]
     nv = vd.shape[0]
     acc = np.zeros((nv, 2))
     for c in range(nc):
+        if not flag[c]:
+            continue
         gx, gy = gphi[c, 0], gphi[c, 1]
         g = np.sqrt(gx * gx + gy * gy)
-        if g * h[c] <= threshold:
+        if g == 0.0:
             continue
         nx, ny = gx / g, gy / g
         dn = d[c, 0] * nx + d[c, 1] * ny
@@ -175,8 +177,12 @@ class ParticleShifter:
         if self.surface == "tangential" and water_fraction is not None:
             phi_v = self.averager._avg @ water_fraction
             gphi = cell_gradient(phi_v, m.triangles, m.shape_gradients)
-            tangential_at_surface(d, vd, gphi, m.areas, m.triangles, np.sqrt(2.0 * m.areas),
-                                  0.02)
+            # the band: cells where the averaged φ changes by over 2% across the cell. A band
+            # of only the cells the surface crosses (0.02 < φ_c < 0.98) was worse on Table
+            # 2, H/d = 0.35: crest at 8 s 0.938 against 0.951 H, surface volume −0.80%
+            # against −0.76%
+            flag = np.hypot(gphi[:, 0], gphi[:, 1]) * np.sqrt(2.0 * m.areas) > 0.02
+            tangential_at_surface(d, vd, gphi, m.areas, m.triangles, flag)
             if self.slow_time > 0.0:
                 if self.mean_counts is None:
                     self.mean_counts = np.array(counts, dtype=float)
