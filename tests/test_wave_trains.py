@@ -3,6 +3,7 @@ records against synthetic signals with known answers, the damping zone and probe
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +16,8 @@ from wavetank.output.timeseries import read_csv_series
 from wavetank.waves.linear import (irregular_components, jonswap, period_of,
                                    piston_height_to_stroke, wavenumber)
 from wavetank.waves.motion import make_motion
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize("kd", [0.05, 0.5, 1.0, 2.5, 6.0])
@@ -128,6 +131,30 @@ def test_probes_read_the_hydrostatic_pressure_and_the_wall_force(tmp_path):
     assert row[cols.index("p_x7_y8")] == pytest.approx(ra * g * (H - 8.0), rel=0.05)
     F = 0.5 * rw * g * d ** 2 + ra * g * (H - d) * d + 0.5 * ra * g * (H - d) ** 2
     assert row[cols.index("force_far_wall_N_per_m")] == pytest.approx(F, rel=2e-3)
+
+
+def test_damping_zone_reflection_model():
+    """The long-wave model behind absorption.strength's default: with no damping the wall
+    reflects everything (|R| = 1 whatever the length); the default 2.5 ω over 1.5 wavelengths
+    reflects 0.1%, σ_max = ω 5%, and the old rule 10 √(g d)/length at kd = 0.5 (σ_max/ω = 1.1)
+    3.7%; a zone too strong for its length reflects again (1 λ: 4 ω is worse than 2.5 ω)."""
+    from wavetank.waves.linear import damping_zone_reflection as R
+    assert R(0.0, 1.5) == pytest.approx(1.0, abs=1e-8)
+    assert R(0.0, 0.37) == pytest.approx(1.0, abs=1e-8)
+    assert R(2.5, 1.5) < 0.002
+    assert R(1.0, 1.5) > 0.04
+    assert R(2.5, 1.0) < R(4.0, 1.0) < R(1.0, 1.0)
+    assert R(2.5, 2.0) < 0.003
+
+
+def test_default_damping_strength_follows_the_wavemaker():
+    from wavetank.build import default_damping_strength
+    reg = load_case(ROOT / "cases" / "regular_intermediate.toml", [])
+    assert default_damping_strength(reg) == pytest.approx(2.5 * 2 * math.pi / reg.wavemaker.period)
+    irr = load_case(ROOT / "cases" / "irregular_jonswap.toml", [])
+    assert default_damping_strength(irr) == pytest.approx(2.5 * 2 * math.pi / irr.wavemaker.tp)
+    still = load_case(None, ["absorption.length=5"])
+    assert default_damping_strength(still) == pytest.approx(10 * math.sqrt(9.81 * still.initial.depth) / 5)
 
 
 def test_damping_zone_takes_energy_out_of_the_wave(tmp_path):

@@ -70,7 +70,7 @@ def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81) -> l
     height = ny * dy
     end = 3 * T + 2 * lam / cg + 6 * T
     return [f"domain.length={L:.6g}", f"domain.height={height:.9g}",
-            f"mesh.nx={int(round(40 * L / lam))}",
+            f"mesh.nx={int(round(max(40 * L / lam, L / (2 * dy))))}",
             f"mesh.ny={ny}", f"particles.spacing={H / 4:.6g}", f"wavemaker.kind='{paddle}'",
             f"wavemaker.height={H:.6g}", f"wavemaker.period={T:.8g}",
             f"wavemaker.ramp={3 * T:.6g}", f"absorption.length={1.5 * lam:.6g}",

@@ -1,6 +1,8 @@
 """Case → objects. The CLI and the Python API both go through these functions."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .case import Case
@@ -190,6 +192,26 @@ def _damping(case: Case):
     if a.length <= 0.0:
         return None
     L = case.domain.length
-    smax = a.strength if a.strength is not None else \
-        10.0 * (case.fluid.gravity * case.initial.depth) ** 0.5 / a.length
-    return (L - a.length, L, smax)
+    return (L - a.length, L, a.strength if a.strength is not None else
+            default_damping_strength(case))
+
+
+def default_damping_strength(case: Case) -> float:
+    """σ_max of the absorption zone when the case gives none: 2.5 ω for a regular or irregular
+    wavemaker (ω = 2π/T, or 2π/T_p), else 10 √(g d) / length.
+
+    Why 2.5 ω: in a linear long-wave model of the zone (η_t + h u_x = 0, u_t + g η_x = −σ u,
+    σ = σ_max ξ², a wall behind it) the reflection depends on σ_max/ω and the zone's length in
+    wavelengths only. For 1.5 λ it is 5.0% at σ_max = ω, 1.2% at 1.5 ω, 0.10% at 2.5 ω, 0.6%
+    at 4 ω; for 1 λ 1.8% at 2.5 ω; for 2 λ 0.2%
+    (``wavetank.waves.linear.damping_zone_reflection``). The older rule 10 √(g d) / length sets σ_max/ω by the zone's length: about 1.2 for
+    1.5 λ at kd = 0.5 to 1 (3–4% in the model) and less for longer zones."""
+    wm = case.wavemaker
+    period = None
+    if wm is not None and wm.motion == "regular":
+        period = wm.period
+    elif wm is not None and wm.motion == "irregular":
+        period = wm.tp
+    if period:
+        return 2.5 * 2.0 * math.pi / period
+    return 10.0 * (case.fluid.gravity * case.initial.depth) ** 0.5 / case.absorption.length

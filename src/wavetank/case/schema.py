@@ -283,8 +283,10 @@ class Wavemaker(_Table):
 class Absorption(_Table):
     """A damping zone at the far wall: over the last ``length`` m the velocity is relaxed
     towards rest, ∂u/∂t = … − σ(x) u with σ = σ_max ((x − x_0)/length)² (implicit in u*), so
-    waves die out instead of reflecting. ``strength`` σ_max (1/s); default 10 √(g d) / length,
-    which damps a shallow-water wave crossing the zone and back by about e^-13."""
+    waves die out instead of reflecting. ``strength`` σ_max (1/s); default 2.5 ω with a regular
+    or irregular wavemaker (ω = 2π/T or 2π/T_p: a linear long-wave model of the zone reflects
+    0.1% of a wave over 1.5 wavelengths, 1.8% over one), else 10 √(g d) / length (see
+    ``wavetank.build.default_damping_strength``). Make the zone a wavelength or longer."""
 
     length: float = Field(0.0, ge=0, description="damping zone length at the far wall (m); 0: off")
     strength: float | None = Field(None, gt=0, description="σ_max (1/s)")

@@ -127,3 +127,26 @@ def irregular_components(hs: float, tp: float, gamma: float, duration: float, se
     a = np.sqrt(2.0 * jonswap(f, hs, tp, gamma) * df)
     phase = np.random.default_rng(seed).uniform(0.0, 2.0 * math.pi, f.size)
     return f, a, phase
+
+
+def damping_zone_reflection(strength_over_omega: float, length_over_wavelength: float) -> float:
+    """|R| of a damping zone in a linear long-wave model: η_t + h u_x = 0,
+    u_t + g η_x = −σ u with σ = σ_max ξ² over the zone (ξ from 0 at its start to 1 at the wall
+    behind it), u = 0 at the wall. In units ω = c = 1 it depends on σ_max/ω and the zone's
+    length in wavelengths only. Integrated from the wall back to the zone's start, where the
+    wave is split into the incident and reflected parts (u = ±c η / h). Without damping |R| = 1;
+    it is what ``absorption.strength``'s default is chosen by."""
+    from scipy.integrate import solve_ivp
+
+    s, zl = float(strength_over_omega), 2.0 * math.pi * float(length_over_wavelength)
+    if zl <= 0:
+        return 1.0
+
+    def rhs(x, y):
+        xi = min(max(x / zl, 0.0), 1.0)
+        eta, u = y
+        return [-(1j + s * xi * xi) * u, -1j * eta]
+
+    sol = solve_ivp(rhs, [zl, 0.0], [1.0 + 0j, 0j], method="DOP853", rtol=1e-10, atol=1e-12)
+    eta, u = sol.y[0, -1], sol.y[1, -1]
+    return float(abs((eta - u) / (eta + u)))
