@@ -36,7 +36,9 @@ CASES = ["regular_intermediate", "regular_deep", "irregular_jonswap"]
 KEYS = ["status", "kd", "wavelength", "target_height", "generated_height",
         "generated_height_over_target", "generated_height_gauge", "height_far_over_near",
         "height_far_gauge", "wavelengths_between", "height_at_gauges",
-        "peak_frequency_at_gauges", "reflection_coefficient", "incident_height_at_array",
+        "generated_first_harmonic_over_target", "first_harmonic_height_at_gauges",
+        "second_over_first_harmonic_at_gauges", "mean_level_at_gauges",
+        "peak_frequency_at_gauges", "spectral_bin", "target_peak_frequency", "reflection_coefficient", "incident_height_at_array",
         "max_abs_surface_volume_drift", "volume_drift", "particles", "cells", "steps",
         "wall_seconds", "wavemaker"]
 
