@@ -202,16 +202,13 @@ def default_damping_strength(case: Case) -> float:
 
     Why 2.5 ω: in a linear long-wave model of the zone (η_t + h u_x = 0, u_t + g η_x = −σ u,
     σ = σ_max ξ², a wall behind it) the reflection depends on σ_max/ω and the zone's length in
-    wavelengths only. For 1.5 λ it is 5.0% at σ_max = ω, 1.2% at 1.5 ω, 0.10% at 2.5 ω, 0.6%
-    at 4 ω; for 1 λ 1.8% at 2.5 ω; for 2 λ 0.2%
-    (``wavetank.waves.linear.damping_zone_reflection``). The older rule 10 √(g d) / length sets σ_max/ω by the zone's length: about 1.2 for
-    1.5 λ at kd = 0.5 to 1 (3–4% in the model) and less for longer zones."""
+    wavelengths only (``wavetank.waves.linear.damping_zone_reflection``). For 1.5 λ it is 5.0%
+    at σ_max = ω, 1.2% at 1.5 ω, 0.10% at 2.5 ω, 0.6% at 4 ω; for 1 λ 1.8% at 2.5 ω; for 2 λ
+    0.2%. The older rule 10 √(g d) / length ties σ_max/ω to the zone's length: about 1.2 for
+    1.5 λ at kd = 0.5 to 1 (3–4% in the model), less for longer zones."""
     wm = case.wavemaker
-    period = None
-    if wm is not None and wm.motion == "regular":
-        period = wm.period
-    elif wm is not None and wm.motion == "irregular":
-        period = wm.tp
+    period = {"regular": getattr(wm, "period", None),
+              "irregular": getattr(wm, "tp", None)}.get(getattr(wm, "motion", None))
     if period:
         return 2.5 * 2.0 * math.pi / period
     return 10.0 * (case.fluid.gravity * case.initial.depth) ** 0.5 / case.absorption.length
