@@ -38,7 +38,8 @@ KEYS = ["status", "kd", "wavelength", "target_height", "generated_height",
         "height_far_gauge", "wavelengths_between", "height_at_gauges",
         "generated_first_harmonic_over_target", "first_harmonic_height_at_gauges",
         "second_over_first_harmonic_at_gauges", "mean_level_at_gauges",
-        "peak_frequency_at_gauges", "spectral_bin", "target_peak_frequency", "reflection_coefficient", "incident_height_at_array",
+        "peak_frequency_at_gauges", "spectral_bin", "target_peak_frequency",
+        "reflection_coefficient", "incident_height_at_array",
         "max_abs_surface_volume_drift", "volume_drift", "particles", "cells", "steps",
         "wall_seconds", "wavemaker"]
 
@@ -52,10 +53,11 @@ def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81) -> l
     wave height with the still-water line on a row of nodes (the default transfer is not at
     rest when the surface cuts a row of cells: a still 0.5 m tank with the line 0.14 of a row
     off lost 2–3% of its surface volume in 10 s, on a row it changed by under 1%); air above
-    to 0.7 m or more; 4 particles per wave height; Δt = T/800; a flume of 4 wavelengths (more
-    where the groups are fast, below) with a damping zone of 1.5; gauges at 1 and 2 wavelengths, and an array at 1, 1.1 and 1.25
-    (Mansard & Funke's spacings) that splits off the reflected wave; run until 4 periods have passed the
-    far gauge after the 3-period ramp and the group's travel."""
+    to 0.7 m or more; cells at most 2 : 1; 4 particles per wave height; Δt = T/800; a flume
+    of 4 wavelengths (more where the groups are fast, below) with a damping zone of 1.5;
+    gauges at 1 and 2 wavelengths, and an array at 1, 1.1 and 1.25 (Mansard & Funke's
+    spacings) that splits off the reflected wave; run until 4 periods have passed the far
+    gauge after the 3-period ramp and the group's travel."""
     k = kd / depth
     T = period_of(k, depth, g)
     lam = 2 * math.pi / k
@@ -151,9 +153,6 @@ def main(argv=None) -> int:
         s = Simulation(case, out / name).run()
         r = {k: s.get(k) for k in KEYS}
         r["overrides"] = args.overrides
-        for k in ("target_peak_frequency", "spectral_bin"):
-            if k in s:
-                r[k] = s[k]
         report[name] = r
         print(name, json.dumps({k: r[k] for k in ("generated_height_over_target",
                                                    "height_far_over_near",
