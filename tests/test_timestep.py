@@ -103,3 +103,25 @@ def test_landing_on_frequent_outputs_does_not_hold_the_step_down(tmp_path):
     # 13 steps of growth from 0.0032 s to 0.02 s, then 0.02 s to the end (2 s)
     assert s["steps"] <= 100 + 15
     assert np.all(np.abs(dt[20:] - 0.02) < 1e-9)
+
+
+def test_gravity_cfl_default_follows_particle_shifting(tmp_path):
+    # with the free shift (the default, τ = 0.1 s) the bound is 0.063 √(h/g), with none or the
+    # tangential shift 0.025 √(h/g);
+    # a value in the case wins over both. Checked on the steps the run takes: h = 1 m, one step
+    # stretch of 0.5 s with no output in between, so the rule alone sets Δt
+    from wavetank.timestep import default_gravity_cfl
+
+    base = ["mesh.nx=20", "mesh.ny=10", "particles.spacing=0.1", "time.step=adaptive",
+            "time.end=0.5", "output.interval=0.5", "output.fields_interval=0",
+            "output.particles_interval=0", "output.plots=false", "output.progress=false"]
+    bound = np.sqrt(1.0 / 9.81)
+    for extra, cfl in [([], 0.063), (["particles.shift_time=0"], 0.025),
+                       (["particles.shift_surface=tangential"], 0.025),
+                       (["time.gravity_cfl=0.04"], 0.04)]:
+        case = load_case(None, base + extra)
+        assert default_gravity_cfl(case) == cfl
+        s = Simulation(case, tmp_path / str(cfl)).run()
+        assert s["gravity_cfl"] == cfl
+        assert s["dt_largest"] <= cfl * bound * (1 + 1e-12)
+        assert s["dt_largest"] >= 0.5 * cfl * bound       # the bound, not something else, binds

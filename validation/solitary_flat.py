@@ -13,7 +13,9 @@ Runs ``cases/solitary_flat_h020.toml`` and ``cases/solitary_flat_h035.toml`` (50
 
 Variants: ``paper`` (Eq. 5 as printed, first-order Goring paddle), ``mass`` (density-weighted P0
 fit), ``mass_grimshaw`` (and a third-order paddle), ``xpic`` and ``xpic_grimshaw`` (wavetank's
-default transfer: adjoint XPIC, the ρ-weighted Eq. 12, particle shifting, with either paddle).
+default transfer: adjoint XPIC, the ρ-weighted Eq. 12, particle shifting, with either paddle),
+``xpic_adaptive`` and ``xpic_grimshaw_adaptive`` (the same with wavetank's default adaptive
+step instead of the paper's Δt = 0.001 s; the case's 0.001 s is then the first step).
 Crest heights, positions and times are sech² fits to each pulse's upper half (the largest
 samples are in ``*_peak_sample``; runs recorded before stop 13 have the largest samples only).
 Expected: about 5 min per run on two cores.
@@ -50,6 +52,11 @@ VARIANTS = {
                                "particles.shift_surface=tangential"],
     "xpic_grimshaw_tangential": XPIC + ["wavemaker.theory=grimshaw",
                                         "particles.shift_surface=tangential"],
+    # Table 2's mesh and particles with wavetank's default time step (adaptive: gravity_cfl
+    # 0.063 with shifting, Δt ≈ 3.4 ms here; wavetank.timestep.default_gravity_cfl). Issue #5's
+    # solitary target is measured on these
+    "xpic_adaptive": XPIC + ["wavemaker.theory=first_order", "time.step=adaptive"],
+    "xpic_grimshaw_adaptive": XPIC + ["wavemaker.theory=grimshaw", "time.step=adaptive"],
     # tangential, plus a slow free part that undoes the crowding it leaves (shift_slow_time)
     "xpic_grimshaw_tangential_slow": XPIC + ["wavemaker.theory=grimshaw",
                                              "particles.shift_surface=tangential",

@@ -34,7 +34,7 @@ from .output.files import atomic_write_json, atomic_write_text
 from .output.timeseries import CsvSeries
 from .output.vtk import PvdSeries, write_mesh_snapshot, write_particle_snapshot
 from .particles import AIR, WATER
-from .timestep import EventClock, first_dt, land, max_courant_rate, new_dt
+from .timestep import EventClock, default_gravity_cfl, first_dt, land, max_courant_rate, new_dt
 
 
 @dataclass(frozen=True)
@@ -242,8 +242,9 @@ class Simulation:
         self.fixed = tm.step == "fixed"
         h_min = float(np.sqrt(2.0 * self.model.mesh.areas.min()))
         self.h_min = h_min
+        self.gravity_cfl = default_gravity_cfl(case)
         self.dt = tm.dt if tm.dt is not None else first_dt(
-            h_min, case.fluid.gravity, gravity_cfl=tm.gravity_cfl, dt_max=tm.dt_max)
+            h_min, case.fluid.gravity, gravity_cfl=self.gravity_cfl, dt_max=tm.dt_max)
         self.tol = 0.5 * self.dt if self.fixed else 1e-9 * max(1.0, abs(tm.end))
         self.n_total = int(round((tm.end - tm.start) / self.dt)) if self.fixed else None
         self.progress = case.output.progress if progress is None else progress
@@ -395,7 +396,7 @@ class Simulation:
                     dt, exact = self.dt, False
                 else:
                     dt_rule = new_dt(sim_state["dt_prev"], sim_state["rate"], self.h_min,
-                                     case.fluid.gravity, cfl=tm.cfl, gravity_cfl=tm.gravity_cfl,
+                                     case.fluid.gravity, cfl=tm.cfl, gravity_cfl=self.gravity_cfl,
                                      dt_max=tm.dt_max, max_growth=tm.max_growth)
                     t_next = clock.next_after(t)
                     dt, exact = land(t, dt_rule, t_next)
@@ -525,6 +526,7 @@ class Simulation:
             "particles_water_initial": int(n_water0),
             "cells": int(model.mesh.n_cells), "nodes": int(model.mesh.n_nodes),
             "steps": int(model.n_steps), "time_step": case.time.step,
+            "gravity_cfl": None if self.fixed else self.gravity_cfl,
             "dt": self.dt if self.fixed else None,
             "dt_smallest": st["dt_min"] if st["steps_run"] else None,
             "dt_largest": st["dt_max"] if st["steps_run"] else None,

@@ -16,8 +16,9 @@ The rule (``new_dt``), for cells of size h_c = √(2 A_c) (the edge of a right-t
    energy after 6 s, h = √(2A)): on 40 × 20 cells with Δx_p = 0.05 m, gravity_cfl 0.022 keeps
    1.04 E0, 0.035 keeps 0.83 and 0.044 keeps 0.73; on 80 × 40 cells with Δx_p = 0.02 m (Table 1),
    0.016 keeps 1.06, 0.031 keeps 1.03, 0.063 keeps 0.92. The loss grows with the particles per
-   cell (80 × 40 cells with Δx_p = 0.05 m keeps 1.00 at 0.063). The default, 0.025, is where the
-   step stops costing energy on these meshes without particle shifting. **Most of that loss is
+   cell (80 × 40 cells with Δx_p = 0.05 m keeps 1.00 at 0.063). Without particle shifting the
+   default is 0.025, where the step stops costing energy on these meshes; with the (free)
+   shift it is 0.063 (``default_gravity_cfl``). **Most of that loss is
    particle crowding**, not the wave: the particles drift into layers faster at larger steps,
    and each carries a fixed mass in the energy. With ``particles.shift_time = 0.1`` s, Table 1
    as printed (Eq. 5, α = 0.02) at gravity_cfl 0.063 (Δt = 0.01 s, 1500 steps) loses 20.9% of
@@ -78,6 +79,34 @@ def max_courant_rate(vel, cell, inv_h):
             if not (b == b):
                 break
     return math.sqrt(b), w
+
+
+GRAVITY_CFL_SHIFTED = 0.063
+GRAVITY_CFL_UNSHIFTED = 0.025
+
+
+def default_gravity_cfl(case) -> float:
+    """``time.gravity_cfl`` if the case sets it, else 0.063 with the free particle shift
+    (``particles.shift_time > 0``, ``shift_surface = "free"``: the defaults) and 0.025 with no
+    shift or the tangential one.
+
+    Why two values: without shifting the loss at larger steps is particle crowding (item 2 of
+    the module docstring), and 0.025 is where it stops. With shifting the crowding is undone and
+    a larger step loses *less*: each step's transfer and projection smooth the particles' velocity
+    a little, so fewer steps smooth it less. Measured with the default transfer (adjoint XPIC,
+    ρ-weighted Eq. 12, τ = 0.1 s): Table 1 loses 1.0% of its energy in 4 periods at 0.063
+    (Δt = 0.01 s) against 7.3% at the fixed Δt = 0.001 s; Table 2 (H/d = 0.2, third-order
+    paddle) keeps 0.985 of its height from x = 3 m to 12 m at 0.063 (Δt ≈ 3.4 ms), 0.990 at 0.1
+    (5 ms) and 0.973 at Δt = 0.001 s, with the celerity 0.4% under the exact one at all three.
+    The tangential shift goes the other way: at 0.063 the same wave keeps 0.922 (0.977 at
+    Δt = 0.001 s), and at H/d = 0.35 the surface volume drifts −1.16% in 10 s (−0.76%); the
+    crowding it leaves in the surface band grows with the step, so it keeps 0.025."""
+    tm = case.time
+    if tm.gravity_cfl is not None:
+        return float(tm.gravity_cfl)
+    p = case.particles
+    free = p.shift_time > 0 and p.shift_surface == "free"
+    return GRAVITY_CFL_SHIFTED if free else GRAVITY_CFL_UNSHIFTED
 
 
 def new_dt(dt_prev: float, rate: float, h_min: float, g: float, *, cfl: float,

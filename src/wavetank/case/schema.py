@@ -420,10 +420,10 @@ class Time(_Table):
     end: float = Field(gt=0)
     start: float = Field(0.0, ge=0)
     cfl: float = Field(0.5, gt=0, le=2.0, description="target particle Courant number |u|Δt/h")
-    gravity_cfl: float = Field(0.025, gt=0, le=2.0,
-                               description="Δt ≤ gravity_cfl · √(h_min / g): stable below 1.13, "
-                               "but accurate (energy kept within a few % over 4 periods) only "
-                               "below about 0.03; see wavetank.timestep")
+    gravity_cfl: float | None = Field(None, gt=0, le=2.0,
+                                      description="Δt ≤ gravity_cfl · √(h_min / g): stable "
+                                      "below 1.13; default 0.063 with particle shifting, 0.025 "
+                                      "without (wavetank.timestep.default_gravity_cfl)")
     dt_max: float | None = Field(None, gt=0, description="largest adaptive Δt (s); default: none")
     dt_min: float = Field(1e-6, gt=0, description="an adaptive Δt below this stops the run")
     max_growth: float = Field(1.2, gt=1.0, le=10.0,
