@@ -141,6 +141,7 @@ class Model:
         self.last = StepState()
         self.time = 0.0
         self.n_steps = 0
+        self._status = np.empty(0, dtype=np.int8)   # the advection's per-particle status, reused
 
     # ---- the step -----------------------------------------------------------------------
     def set_wall_velocity(self, t: float) -> None:
@@ -276,7 +277,11 @@ class Model:
         if moved and self.shifter is not None:
             self.shifter.refresh_geometry()            # for the next step's solve
         # 9. advection (+ the shift's displacement) and relocation
-        status = np.empty(parts.n, dtype=np.int64)
+        # a buffer kept across steps: a fresh 0.5–4 MB array each step costs its page faults,
+        # which the two threads then take in turn (Table 1, 500 000 particles: see model notes)
+        if self._status.shape[0] < parts.n:
+            self._status = np.empty(parts.n + parts.n // 4, dtype=np.int8)
+        status = self._status[:parts.n]
         if shift is None:
             advect_rk3(parts.pos, parts.cell, mesh.inverse_maps, mesh.neighbours,
                        mesh.triangles, mesh.nodes, u_new, vu_new, dt, self.is_open, status)
