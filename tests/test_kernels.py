@@ -647,3 +647,25 @@ def test_kernels_match_twins_with_jit_disabled():
                        timeout=300)
     assert r.returncode == 0, r.stderr
     assert "TWINS-OK" in r.stdout
+
+
+@pytest.mark.parametrize("n, n_cells", [(0, 1), (1, 1), (1000, 7), (50_000, 6400)])
+def test_counting_sort_matches_stable_argsort(n, n_cells):
+    # the slow obvious twin: numpy's stable sort (equal cells keep their particle order)
+    from wavetank.particles.kernels.sort import cell_order
+
+    cell = np.random.default_rng(n).integers(0, n_cells, n).astype(np.int64)
+    np.testing.assert_array_equal(cell_order(cell, n_cells), np.argsort(cell, kind="stable"))
+
+
+@pytest.mark.parametrize("shape, dtype", [((999,), np.int8), ((999,), np.int64),
+                                          ((999, 2), np.float64)])
+def test_gather_rows_matches_fancy_indexing(shape, dtype):
+    from wavetank.particles.kernels.sort import gather_rows
+
+    rng = np.random.default_rng(3)
+    a = (rng.random(shape) * 100).astype(dtype)
+    order = rng.permutation(shape[0])
+    out = np.empty_like(a)
+    gather_rows(a, order, out)
+    np.testing.assert_array_equal(out, a[order])

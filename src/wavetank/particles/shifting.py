@@ -126,7 +126,10 @@ class ParticleShifter:
         # the slow free part (surface = "tangential" only): the counts low-passed over
         # T_f = slow_time / 4 (critically damped with the shift itself) and shifted freely
         # over slow_time, so the crowding a wave leaves behind is undone, not its oscillation
-        self.slow_time = float(slow_time) if surface == "tangential" else 0.0
+        # With surface = "free" and slow_time > 0 the fast shift is left out: only the slow
+        # free shift of the low-passed counts acts (the wave's own oscillation of the counts
+        # is filtered out, so the shift does not follow it and feed the wave)
+        self.slow_time = float(slow_time)
         self.mean_counts: np.ndarray | None = None
         self.mesh = mesh
         self.dirichlet = np.asarray(dirichlet, dtype=np.int64)
@@ -170,10 +173,14 @@ class ParticleShifter:
         normal component removed), read by the velocity interpolant. ``water_fraction`` (P0
         φ per cell) makes the shift tangential at the free surface (``surface="tangential"``)."""
         m = self.mesh
-        theta = min(1.0, dt / self.tau)
-        psi = self.solver.apply_inverse(self.rhs(counts, theta))
-        d = np.ascontiguousarray(-cell_gradient(psi, m.triangles, m.shape_gradients))
-        vd = self.averager(d, self._walls_at_rest, None, moving_wall=False)
+        if self.surface == "free" and self.slow_time > 0.0:
+            d = np.zeros((m.n_cells, 2))
+            vd = np.zeros((m.n_nodes, 2))
+        else:
+            theta = min(1.0, dt / self.tau)
+            psi = self.solver.apply_inverse(self.rhs(counts, theta))
+            d = np.ascontiguousarray(-cell_gradient(psi, m.triangles, m.shape_gradients))
+            vd = self.averager(d, self._walls_at_rest, None, moving_wall=False)
         if self.surface == "tangential" and water_fraction is not None:
             phi_v = self.averager._avg @ water_fraction
             gphi = cell_gradient(phi_v, m.triangles, m.shape_gradients)
@@ -183,18 +190,18 @@ class ParticleShifter:
             # against −0.76%
             flag = np.hypot(gphi[:, 0], gphi[:, 1]) * np.sqrt(2.0 * m.areas) > 0.02
             tangential_at_surface(d, vd, gphi, m.areas, m.triangles, flag)
-            if self.slow_time > 0.0:
-                if self.mean_counts is None:
-                    self.mean_counts = np.array(counts, dtype=float)
-                else:
-                    self.mean_counts += min(1.0, 4.0 * dt / self.slow_time) * (
-                        counts - self.mean_counts)
-                psi_s = self.solver.apply_inverse(
-                    self.rhs(self.mean_counts, min(1.0, dt / self.slow_time)))
-                ds = -cell_gradient(psi_s, m.triangles, m.shape_gradients)
-                d += ds
-                vd += self.averager(np.ascontiguousarray(ds), self._walls_at_rest, None,
-                                    moving_wall=False)
+        if self.slow_time > 0.0 and (self.surface == "free" or water_fraction is not None):
+            if self.mean_counts is None:
+                self.mean_counts = np.array(counts, dtype=float)
+            else:
+                self.mean_counts += min(1.0, 4.0 * dt / self.slow_time) * (
+                    counts - self.mean_counts)
+            psi_s = self.solver.apply_inverse(
+                self.rhs(self.mean_counts, min(1.0, dt / self.slow_time)))
+            ds = -cell_gradient(psi_s, m.triangles, m.shape_gradients)
+            d += ds
+            vd += self.averager(np.ascontiguousarray(ds), self._walls_at_rest, None,
+                                moving_wall=False)
         self.last_displacement = float(np.sqrt(np.max(np.sum(vd * vd, axis=1)))) if len(vd) else 0.0
         return d, vd
 

@@ -88,8 +88,20 @@ class Particles:
         """Reorder the particles by cell (stable), so that kernels walking the particles read
         the mesh arrays in order (measured: advection of Table 2's 360 000 particles 9.3 → 5.6
         ms)."""
-        order = np.argsort(self.cell, kind="stable")
-        st = {name: np.ascontiguousarray(getattr(self, name)[order]) for name in self.ARRAYS}
+        from .kernels.sort import cell_order, gather_rows
+
+        cell = np.ascontiguousarray(self.cell, dtype=np.int64)
+        order = cell_order(cell, int(cell.max()) + 1 if cell.size else 0)
+        st = self._stores()
+        # one array at a time, so the peak is the state plus one array's copy (sorting them
+        # all at once held a second copy of the whole state: 145 B per particle at 2e6)
         for name in self.ARRAYS:
-            setattr(self, name, st[name])
-        self._store = None
+            a = np.ascontiguousarray(getattr(self, name))
+            b = np.empty_like(a)
+            gather_rows(a, order, b)
+            if st is not None:
+                a[...] = b                        # in place: the spare capacity is kept
+            else:
+                setattr(self, name, b)
+        if st is None:
+            self._store = None
