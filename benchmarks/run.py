@@ -601,6 +601,14 @@ def main(argv: list[str] | None = None) -> dict:
                             "disturbed: rerun on a quiet machine")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
+    if out.exists():
+        # keep what the other benchmark scripts store in the same file (time_to_solution.py,
+        # step_cost.py): this run replaces only its own keys
+        try:
+            old = json.loads(out.read_text())
+        except ValueError:
+            old = {}
+        res = {**{k: v for k, v in old.items() if k not in res}, **res}
     out.write_text(json.dumps(res, indent=2) + "\n")
     print(format_table(res))
     for note in res["notes"]:
