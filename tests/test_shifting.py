@@ -195,3 +195,21 @@ def test_tangential_shift_spreads_the_water_without_moving_its_surface():
     print(rise)
     assert rise["free"] > 0.08            # measured 0.120 m
     assert abs(rise["tangential"]) < 0.02     # measured 0.003 m
+
+
+def test_water_weighted_shift_is_the_free_one_in_water_and_none_in_air():
+    # shift_surface = "water" weights the crowding by the vertex's water fraction: with the
+    # tank all water it is the free shift, with it all air there is no shift
+    case, model, free = _layered_model(0.3, 0.5)
+    p = model.particles
+    water = ParticleShifter(model.mesh, model.dirichlet, model.is_open, p.area, 0.5,
+                            model.averager, surface="water")
+    counts = free.counts(p)
+    d_free, vd_free = free.displacement(counts, 0.1)
+    ones, zeros = np.ones(model.mesh.n_cells), np.zeros(model.mesh.n_cells)
+    d_w, vd_w = water.displacement(counts, 0.1, ones)
+    np.testing.assert_allclose(d_w, d_free, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(vd_w, vd_free, rtol=1e-12, atol=1e-15)
+    assert np.abs(d_free).max() > 1e-3           # the layers give a real shift to compare
+    d0, vd0 = water.displacement(counts, 0.1, zeros)
+    assert np.abs(d0).max() == 0.0 and np.abs(vd0).max() == 0.0

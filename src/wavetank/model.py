@@ -213,7 +213,7 @@ class Model:
         if self.shifter is not None:
             counts = f.p1_count if f.p1_count is not None else self.shifter.counts(parts)
             phi = None
-            if self.shifter.surface == "tangential":
+            if self.shifter.surface in ("tangential", "water"):
                 phi = np.clip((f.rho - self.rho_air) / (self.rho_water - self.rho_air), 0.0, 1.0)
             shift = self.shifter.displacement(counts, dt, phi)
             t0 = tm.add("shift", t0)

@@ -127,15 +127,21 @@ class Particles(_Table):
     shift_time: float = Field(0.1, ge=0, description="particle shifting: τ (s) over which "
                               "crowded or sparse particles are spread out again (positions "
                               "only; see wavetank.particles.shifting); 0: off (the paper)")
-    shift_surface: Literal["free", "tangential"] = Field(
+    shift_surface: Literal["free", "tangential", "water"] = Field(
         "free", description="'free': the shift moves particles in any direction; "
         "'tangential': at the free surface only along it (the free shift feeds deep-water "
         "waves: kd = 2.5 grew 12% per wavelength; the tangential one lets the particles crowd "
-        "under the surface instead; see wavetank.particles.shifting)")
-    shift_slow_time: float = Field(0.0, ge=0, description="with shift_surface = 'tangential': "
-                                   "a slow free shift over this time (s) of the counts "
-                                   "low-passed over a quarter of it, which undoes part of the "
-                                   "crowding the tangential shift leaves; 0: off")
+        "under the surface instead); 'water': free, with each vertex's crowding weighted by "
+        "its water fraction, so the air's crowding does not move the surface (kd = 2.5: "
+        "1.05 H one wavelength out against 1.12 free; kd = 0.5: 1.00 against 0.96); see "
+        "wavetank.particles.shifting")
+    shift_slow_time: float = Field(0.0, ge=0, description="a slow free shift over this time "
+                                   "(s) of the counts low-passed over a quarter of it. With "
+                                   "shift_surface = 'tangential' it is added to the fast "
+                                   "shift and undoes part of the crowding that one leaves; "
+                                   "with 'free' it replaces the fast shift (kd = 2.5: 1.00 H; "
+                                   "kd = 0.5: particles crowd under the surface, 1.15 H); "
+                                   "0: off")
 
 
 class Transfer(_Table):

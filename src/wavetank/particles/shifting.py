@@ -39,6 +39,22 @@ volume in 10 s, against 1.8% free). ``slow_time`` adds a slow free shift of the 
 low-passed over slow_time / 4 (critically damped), which halves that crowding (τ_s = 4 s) and
 keeps the deep waves within 1% per wavelength (1.014, 1.022 H).
 
+Two more settings, measured in ``validation/wave_trains.py --sweep`` (piston, H/d ≤ 0.1, 40
+cells per wavelength, 4 particles per wave height, Δt = T/800; first harmonic / incident
+height from the array, one wavelength out, over the target; the defaults read 1.118 / 1.123
+at kd = 2.5 and 0.962 / 0.979 at kd = 0.5):
+
+* ``surface="water"`` weights each vertex's crowding n_v − m_v by its water fraction φ_v (the
+  cells' φ averaged to the vertices), so the air's crowding above the surface does not move
+  it: kd = 2.5 1.049 / 1.061 (1.098 H at two wavelengths), kd = 0.5 1.002 / 0.995 (K_r 0.09).
+  Weighting by φ_v⁴ instead grew kd = 2.5 more (1.062 / 1.070), so it is not simply the shift's
+  normal part at the surface that feeds the wave.
+* ``surface="free"`` with ``slow_time`` > 0 leaves out the fast shift: only the slow one acts,
+  on the low-passed counts. kd = 2.5: 1.004 / 1.014 (1.015 at two wavelengths); kd = 1: 1.007
+  / 1.020; kd = 3: 1.080 / 1.083; but at kd = 0.5 (T = 3 s, not much slower than the filter)
+  the particles crowd under the surface (1.9 times the seeded density 0.05 m under it) and the
+  count-based gauges read 1.05 / 1.15 with spikes of 2.4 H.
+
 The matrix is the pressure matrix with ρ = 1 and Δt = 1: it is factorised once, and again
 after each move of the mesh (piston). In the model the counts are taken at the start of the step
 (from the adjoint transfers' scatter, which sums them in the same pass, else a P1 scatter of
@@ -119,7 +135,7 @@ class ParticleShifter:
         if not relax_time > 0:
             raise ValueError(f"particles.shift_time = {relax_time}: must be > 0 (0 switches "
                              "shifting off)")
-        if surface not in ("tangential", "free"):
+        if surface not in ("tangential", "free", "water"):
             raise ValueError(f"particles.shift_surface = {surface!r}: use 'tangential' or "
                              "'free'")
         self.surface = surface
@@ -178,7 +194,12 @@ class ParticleShifter:
             vd = np.zeros((m.n_nodes, 2))
         else:
             theta = min(1.0, dt / self.tau)
-            psi = self.solver.apply_inverse(self.rhs(counts, theta))
+            b = self.rhs(counts, theta)
+            if self.surface == "water" and water_fraction is not None:
+                # the crowding weighted by the vertex's water fraction: the air's crowding
+                # above the surface does not move the surface
+                b *= np.clip(self.averager._avg @ water_fraction, 0.0, 1.0)
+            psi = self.solver.apply_inverse(b)
             d = np.ascontiguousarray(-cell_gradient(psi, m.triangles, m.shape_gradients))
             vd = self.averager(d, self._walls_at_rest, None, moving_wall=False)
         if self.surface == "tangential" and water_fraction is not None:
