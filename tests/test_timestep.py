@@ -118,6 +118,7 @@ def test_gravity_cfl_default_follows_particle_shifting(tmp_path):
     bound = np.sqrt(1.0 / 9.81)
     for extra, cfl in [([], 0.063), (["particles.shift_time=0"], 0.025),
                        (["particles.shift_surface=tangential"], 0.025),
+                       (["particles.shift_surface=water"], 0.063),
                        (["time.gravity_cfl=0.04"], 0.04)]:
         case = load_case(None, base + extra)
         assert default_gravity_cfl(case) == cfl

@@ -15,7 +15,9 @@ Variants: ``paper`` (Eq. 5 as printed, first-order Goring paddle), ``mass`` (den
 fit), ``mass_grimshaw`` (and a third-order paddle), ``xpic`` and ``xpic_grimshaw`` (wavetank's
 default transfer: adjoint XPIC, the ρ-weighted Eq. 12, particle shifting, with either paddle),
 ``xpic_adaptive`` and ``xpic_grimshaw_adaptive`` (the same with wavetank's default adaptive
-step instead of the paper's Δt = 0.001 s; the case's 0.001 s is then the first step).
+step instead of the paper's Δt = 0.001 s; the case's 0.001 s is then the first step),
+``xpic_water_adaptive`` and ``xpic_grimshaw_water_adaptive`` (and the shift's crowding weighted
+by the water fraction, ``particles.shift_surface = "water"``).
 Crest heights, positions and times are sech² fits to each pulse's upper half (the largest
 samples are in ``*_peak_sample``; runs recorded before stop 13 have the largest samples only).
 Expected: about 5 min per run on two cores.
@@ -57,6 +59,12 @@ VARIANTS = {
     # solitary target is measured on these
     "xpic_adaptive": XPIC + ["wavemaker.theory=first_order", "time.step=adaptive"],
     "xpic_grimshaw_adaptive": XPIC + ["wavemaker.theory=grimshaw", "time.step=adaptive"],
+    # the same with the shift's crowding weighted by the vertex water fraction
+    # (particles.shift_surface = "water"): issue #3's figures at H/d = 0.35 are these
+    "xpic_water_adaptive": XPIC + ["wavemaker.theory=first_order", "time.step=adaptive",
+                                   "particles.shift_surface=water"],
+    "xpic_grimshaw_water_adaptive": XPIC + ["wavemaker.theory=grimshaw", "time.step=adaptive",
+                                            "particles.shift_surface=water"],
     # tangential, plus a slow free part that undoes the crowding it leaves (shift_slow_time)
     "xpic_grimshaw_tangential_slow": XPIC + ["wavemaker.theory=grimshaw",
                                              "particles.shift_surface=tangential",

@@ -87,8 +87,8 @@ GRAVITY_CFL_UNSHIFTED = 0.025
 
 def default_gravity_cfl(case) -> float:
     """``time.gravity_cfl`` if the case sets it, else 0.063 with the free particle shift
-    (``particles.shift_time > 0``, ``shift_surface = "free"``: the defaults) and 0.025 with no
-    shift or the tangential one.
+    (``particles.shift_time > 0``, ``shift_surface = "free"``: the defaults, or its
+    water-weighted form ``"water"``) and 0.025 with no shift or the tangential one.
 
     Why two values: without shifting the loss at larger steps is particle crowding (item 2 of
     the module docstring), and 0.025 is where it stops. With shifting the crowding is undone and
@@ -105,7 +105,7 @@ def default_gravity_cfl(case) -> float:
     if tm.gravity_cfl is not None:
         return float(tm.gravity_cfl)
     p = case.particles
-    free = p.shift_time > 0 and p.shift_surface == "free"
+    free = p.shift_time > 0 and p.shift_surface in ("free", "water")
     return GRAVITY_CFL_SHIFTED if free else GRAVITY_CFL_UNSHIFTED
 
 

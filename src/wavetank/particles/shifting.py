@@ -198,7 +198,13 @@ class ParticleShifter:
             if self.surface == "water" and water_fraction is not None:
                 # the crowding weighted by the vertex's water fraction: the air's crowding
                 # above the surface does not move the surface
-                b *= np.clip(self.averager._avg @ water_fraction, 0.0, 1.0)
+                phi_v = np.clip(self.averager._avg @ water_fraction, 0.0, 1.0)
+                b *= phi_v
+                if self.closed:
+                    # the walls admit no net expansion: remove the mean again, from the water
+                    w = phi_v * self.seeded
+                    if np.sum(w) > 0.0:
+                        b -= np.sum(b) * w / np.sum(w)
             psi = self.solver.apply_inverse(b)
             d = np.ascontiguousarray(-cell_gradient(psi, m.triangles, m.shape_gradients))
             vd = self.averager(d, self._walls_at_rest, None, moving_wall=False)
