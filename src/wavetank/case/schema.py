@@ -132,8 +132,9 @@ class Particles(_Table):
         "'tangential': at the free surface only along it (the free shift feeds deep-water "
         "waves: kd = 2.5 grew 12% per wavelength; the tangential one lets the particles crowd "
         "under the surface instead); 'water': free, with each vertex's crowding weighted by "
-        "its water fraction, so the air's crowding does not move the surface (kd = 2.5: "
-        "1.05 H one wavelength out against 1.12 free; kd = 0.5: 1.00 against 0.96); see "
+        "its water fraction, so the air's crowding does not move the surface: it keeps single "
+        "waves (Table 2 at H/d = 0.35: 0.972 H at 8 s against 0.933 free) but grows wave "
+        "trains (regular_intermediate: 1.08 H one wavelength out, 1.24 H after 10); see "
         "wavetank.particles.shifting")
     shift_slow_time: float = Field(0.0, ge=0, description="a slow free shift over this time "
                                    "(s) of the counts low-passed over a quarter of it. With "

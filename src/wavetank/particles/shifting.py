@@ -48,7 +48,12 @@ at kd = 2.5 and 0.962 / 0.979 at kd = 0.5):
   cells' φ averaged to the vertices), so the air's crowding above the surface does not move
   it: kd = 2.5 1.049 / 1.061 (1.098 H at two wavelengths), kd = 0.5 1.002 / 0.995 (K_r 0.09).
   Weighting by φ_v⁴ instead grew kd = 2.5 more (1.062 / 1.070), so it is not simply the shift's
-  normal part at the surface that feeds the wave.
+  normal part at the surface that feeds the wave. On ``cases/regular_intermediate.toml`` (kd = 1,
+  40 s) the wave grows along the flume: zero-crossing heights 1.08 H one wavelength out and
+  1.24 H after ten (free: 1.004 and 0.976). On a single wave it helps: Table 2 at H/d = 0.35
+  with the third-order paddle and the default step keeps 0.972 H at t = 8 s (free: 0.933),
+  with the surface volume within 0.16% and the celerity 0.31% under the exact one. So it is an
+  option for solitary waves, not the default.
 * ``surface="free"`` with ``slow_time`` > 0 leaves out the fast shift: only the slow one acts,
   on the low-passed counts. kd = 2.5: 1.004 / 1.014 (1.015 at two wavelengths); kd = 1: 1.007
   / 1.020; kd = 3: 1.080 / 1.083; but at kd = 0.5 (T = 3 s, not much slower than the filter)
