@@ -277,8 +277,8 @@ class Model:
         if moved and self.shifter is not None:
             self.shifter.refresh_geometry()            # for the next step's solve
         # 9. advection (+ the shift's displacement) and relocation
-        # a buffer kept across steps: a fresh 0.5–4 MB array each step costs its page faults,
-        # which the two threads then take in turn (Table 1, 500 000 particles: see model notes)
+        # a buffer kept across steps: a fresh array each step cost its page faults (Table 1,
+        # 500 000 particles, 2 threads: advect 10.2 ms per step with a new int64 array, 9.2)
         if self._status.shape[0] < parts.n:
             self._status = np.empty(parts.n + parts.n // 4, dtype=np.int8)
         status = self._status[:parts.n]

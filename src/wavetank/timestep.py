@@ -98,7 +98,7 @@ def default_gravity_cfl(case) -> float:
     (Δt = 0.01 s) against 7.3% at the fixed Δt = 0.001 s; Table 2 (H/d = 0.2, third-order
     paddle) keeps 0.985 of its height from x = 3 m to 12 m at 0.063 (Δt ≈ 3.4 ms), 0.990 at 0.1
     (5 ms) and 0.973 at Δt = 0.001 s, with the celerity 0.4% under the exact one at all three.
-    The tangential shift goes the other way: at 0.063 the same wave keeps 0.922 (0.977 at
+    The tangential shift goes the other way: at 0.063 the same wave keeps 0.920 (0.977 at
     Δt = 0.001 s), and at H/d = 0.35 the surface volume drifts −1.16% in 10 s (−0.76%); the
     crowding it leaves in the surface band grows with the step, so it keeps 0.025."""
     tm = case.time

@@ -429,8 +429,9 @@ class Time(_Table):
     cfl: float = Field(0.5, gt=0, le=2.0, description="target particle Courant number |u|Δt/h")
     gravity_cfl: float | None = Field(None, gt=0, le=2.0,
                                       description="Δt ≤ gravity_cfl · √(h_min / g): stable "
-                                      "below 1.13; default 0.063 with particle shifting, 0.025 "
-                                      "without (wavetank.timestep.default_gravity_cfl)")
+                                      "below 1.13; default 0.063 with the free or water-weighted "
+                                      "particle shift, 0.025 with none or the tangential one "
+                                      "(wavetank.timestep.default_gravity_cfl)")
     dt_max: float | None = Field(None, gt=0, description="largest adaptive Δt (s); default: none")
     dt_min: float = Field(1e-6, gt=0, description="an adaptive Δt below this stops the run")
     max_growth: float = Field(1.2, gt=1.0, le=10.0,

@@ -56,7 +56,7 @@ at kd = 2.5 and 0.962 / 0.979 at kd = 0.5):
   option for solitary waves, not the default.
 * ``surface="free"`` with ``slow_time`` > 0 leaves out the fast shift: only the slow one acts,
   on the low-passed counts. kd = 2.5: 1.004 / 1.014 (1.015 at two wavelengths); kd = 1: 1.007
-  / 1.020; kd = 3: 1.080 / 1.083; but at kd = 0.5 (T = 3 s, not much slower than the filter)
+  / 1.020; kd = 2: 1.042 / 1.057 (flap 1.079 / 1.083); kd = 3: 1.080 / 1.083; but at kd = 0.5 (T = 3 s, not much slower than the filter)
   the particles crowd under the surface (1.9 times the seeded density 0.05 m under it) and the
   count-based gauges read 1.05 / 1.15 with spikes of 2.4 H.
 
@@ -141,15 +141,14 @@ class ParticleShifter:
             raise ValueError(f"particles.shift_time = {relax_time}: must be > 0 (0 switches "
                              "shifting off)")
         if surface not in ("tangential", "free", "water"):
-            raise ValueError(f"particles.shift_surface = {surface!r}: use 'tangential' or "
-                             "'free'")
+            raise ValueError(f"particles.shift_surface = {surface!r}: use 'free', "
+                             "'tangential' or 'water'")
         self.surface = surface
-        # the slow free part (surface = "tangential" only): the counts low-passed over
-        # T_f = slow_time / 4 (critically damped with the shift itself) and shifted freely
-        # over slow_time, so the crowding a wave leaves behind is undone, not its oscillation
-        # With surface = "free" and slow_time > 0 the fast shift is left out: only the slow
-        # free shift of the low-passed counts acts (the wave's own oscillation of the counts
-        # is filtered out, so the shift does not follow it and feed the wave)
+        # the slow free part: the counts low-passed over T_f = slow_time / 4 (critically
+        # damped with the shift itself) and shifted freely over slow_time, so the crowding a
+        # wave leaves behind is undone, not its oscillation. With surface = "tangential" it is
+        # added to the fast shift; with "free" the fast shift is left out (the wave's own
+        # oscillation of the counts is filtered out, so the shift does not follow it)
         self.slow_time = float(slow_time)
         self.mean_counts: np.ndarray | None = None
         self.mesh = mesh
@@ -192,7 +191,8 @@ class ParticleShifter:
                      water_fraction: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """δ = −∇ψ for the P1 counts ``counts``: (cell values, vertex values with the walls'
         normal component removed), read by the velocity interpolant. ``water_fraction`` (P0
-        φ per cell) makes the shift tangential at the free surface (``surface="tangential"``)."""
+        φ per cell) makes the shift tangential at the free surface (``surface="tangential"``) or
+        weights it by the water fraction (``surface="water"``)."""
         m = self.mesh
         if self.surface == "free" and self.slow_time > 0.0:
             d = np.zeros((m.n_cells, 2))

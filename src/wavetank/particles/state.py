@@ -5,6 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .kernels.sort import cell_order, gather_rows
+
 WATER, AIR = 0, 1
 PHASE_NAMES = ("water", "air")
 
@@ -88,8 +90,6 @@ class Particles:
         """Reorder the particles by cell (stable), so that kernels walking the particles read
         the mesh arrays in order (measured: advection of Table 2's 360 000 particles 9.3 → 5.6
         ms)."""
-        from .kernels.sort import cell_order, gather_rows
-
         cell = np.ascontiguousarray(self.cell, dtype=np.int64)
         order = cell_order(cell, int(cell.max()) + 1 if cell.size else 0)
         st = self._stores()
