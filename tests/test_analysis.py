@@ -155,3 +155,20 @@ def test_fit_pulse_recovers_a_noisy_solitary_crest_that_the_peak_sample_overesti
     spike = np.zeros(50)
     spike[20] = 1.0
     assert fit_pulse(np.arange(50.0), spike)["success"] is False
+
+
+def test_fit_keeps_the_fundamental_on_a_two_period_record():
+    # a real gauge record (tests/data): 2.05 linear periods of the reduced standing wave. The
+    # unbounded fit handed the fundamental to the second term (ω → 3.59, ω2 → 1.64, T = 1.75 s);
+    # each frequency is now held on its side of the guesses' midpoint.
+    from pathlib import Path
+
+    d = np.loadtxt(Path(__file__).parent / "data" / "reduced_standing_wave_gauge_mid.csv",
+                   delimiter=",")
+    k, depth, g = 2 * np.pi / 20.0, 5.0, 9.81
+    w = np.sqrt(g * k * np.tanh(k * depth))
+    w2 = np.sqrt(2 * k * g * np.tanh(2 * k * depth))
+    fit = fit_standing_wave(d[:, 0], d[:, 1], w, w2)
+    assert fit["period"] == pytest.approx(2 * np.pi / w, rel=0.03)     # coarse mesh: +0.8%
+    assert fit["amplitude"] > 0.4                                       # 0.5 m at t = 0
+    assert fit["omega"] < 0.5 * (w + w2) <= fit["omega2"]

@@ -294,6 +294,9 @@ def test_still_water_over_a_bar_reads_zero(bar_mesh):
     xg = np.array([0.5, 1.8, 2.9, 3.7])
     eta = surface_elevation(p, xg, 0.016, L, level, bed=b)
     assert np.all(np.abs(eta) < 2e-3), eta
+    # the water-fraction gauge counts the unreached nodes under the bed as solid
+    eta_f = surface_elevation(p, xg, 0.016, L, level, bed=b, fraction=(0.0, H, 0.004))
+    assert np.all(np.abs(eta_f) < 2e-3), eta_f
     x, prof = surface_profile(p, 0.0, L, 0.008, 0.016, level, bed=b)
     assert np.percentile(np.abs(prof), 95) < 2e-3
     sv = surface_volume(p, 0.0, L, 0.008, bed=b)

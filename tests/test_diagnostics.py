@@ -66,3 +66,74 @@ def test_water_energy_matches_numpy():
     pe = m * 9.81 * p.pos[w, 1].sum() - 0.5 * 1000.0 * 9.81 * 4.0 * (V / 4.0) ** 2
     assert e["potential"] == pytest.approx(pe, rel=1e-12)
     assert e["volume"] == pytest.approx(V) and e["n_water"] == w.sum()
+
+
+# ---- the water-fraction gauge ------------------------------------------------------------
+def naive_level(p, x, h, y0, y1, dy):
+    """level = y0 + Σ_j φ_j m_j by brute force: φ_j from the hat weights of every particle,
+    nodes no particle reaches are solid below the lowest reached node, else their lower
+    neighbour."""
+    ys = y0 + dy * np.arange(int(np.ceil((y1 - y0) / dy)) + 1)
+    wx = np.clip(1 - np.abs(p.pos[:, 0] - x) / h, 0.0, None)
+    level, prev = y0, 1.0
+    for j, yj in enumerate(ys):
+        t = wx * np.clip(1 - np.abs(p.pos[:, 1] - yj) / dy, 0.0, None)
+        if t.sum() > 0:
+            prev = t[p.phase == WATER].sum() / t.sum()
+        level += prev * (0.5 * dy if j in (0, len(ys) - 1) else dy)
+    return level
+
+
+def lattice(L, H, dx, surface):
+    xs, ys = np.meshgrid((np.arange(round(L / dx)) + 0.5) * dx, (np.arange(round(H / dx)) + 0.5) * dx)
+    pos = np.stack([xs.ravel(), ys.ravel()], 1)
+    n = pos.shape[0]
+    phase = np.where(pos[:, 1] < surface(pos[:, 0]), WATER, AIR).astype(np.int8)
+    return Particles(pos=pos, vel=np.zeros_like(pos), rho=np.where(phase == WATER, 1e3, 1.0),
+                     phase=phase, cell=np.zeros(n, np.int64), area=dx * dx)
+
+
+@pytest.mark.parametrize("x", [0.0, 0.05, 1.3, 3.97, 4.0])
+def test_fraction_gauge_matches_naive_sum(x):
+    p = random_particles(seed=7)
+    got = surface_elevation(p, [x], 0.2, 4.0, 0.0, fraction=(0.0, 2.0, 0.05))[0]
+    assert got == pytest.approx(naive_level(p, x, 0.2, 0.0, 2.0, 0.05), rel=1e-10)
+
+
+def test_fraction_profile_matches_fraction_gauges():
+    p = random_particles(seed=4)
+    fr = (0.0, 2.0, 0.04)
+    x, eta = surface_profile(p, 0.0, 4.0, 0.1, 0.25, 0.0, fraction=fr)
+    g = surface_elevation(p, x, 0.25, 4.0, 0.0, fraction=fr)
+    assert np.allclose(eta, g, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("depth", [1.0, 1.0037, 0.9551])
+def test_fraction_gauge_of_a_still_layer_is_its_depth_at_any_level(depth):
+    # water to `depth` and air above on a 0.01 lattice: the surface lies between two rows, so
+    # the exact column is the last water row's top, d_lat = ceil(depth/dx) dx (the count reads
+    # the same). With nodes on the lattice's rows the reading is exact (1e-9); with nodes that
+    # do not match the rows, the lattice is not a uniform density inside each node's support,
+    # which costs at most a few per cent of a spacing (5e-4 m here).
+    dx = 0.01
+    p = lattice(4.0, 2.0, dx, lambda x: np.full_like(x, depth))
+    d_lat = np.ceil(depth / dx - 0.5) * dx
+    for dy, tol in ((0.01, 1e-9), (0.037, 0.05 * dx)):
+        eta = surface_elevation(p, [0.0, 0.5, 2.0, 4.0], 0.05, 4.0, d_lat,
+                                fraction=(0.0, 2.0, dy))
+        assert np.abs(eta).max() < tol, (dy, eta)
+    assert np.abs(surface_elevation(p, [0.5, 2.0], 0.05, 4.0, d_lat)).max() < 1e-9
+
+
+def test_fraction_gauge_does_not_read_crowding_as_elevation():
+    # crowd the water between y = 0.2 and 0.8 near x = 2 into half its width (twice the
+    # density): the surface has not moved. The count gauge reads the extra particle area as
+    # elevation (about 0.6 × the squeezed share), the water-fraction gauge reads the surface.
+    dx = 0.01
+    p = lattice(4.0, 2.0, dx, lambda x: np.full_like(x, 1.0))
+    band = (p.pos[:, 1] > 0.2) & (p.pos[:, 1] < 0.8) & (np.abs(p.pos[:, 0] - 2.0) < 0.2)
+    p.pos[band, 0] = 2.0 + 0.5 * (p.pos[band, 0] - 2.0)
+    count = surface_elevation(p, [2.0], 0.05, 4.0, 1.0)[0]
+    frac = surface_elevation(p, [2.0], 0.05, 4.0, 1.0, fraction=(0.0, 2.0, dx))[0]
+    assert count > 0.5                     # 0.6 m of column at twice its density
+    assert abs(frac) < 1e-9

@@ -116,7 +116,8 @@ def test_reduced_standing_wave_period_energy_volume(tmp_path, weighting):
     assert total[0] == pytest.approx(1.0)
     i2 = int(np.argmin(np.abs(e["t"] - 2 * T)))
     if weighting == "mass":
-        # Measured: period +3.0% (coarse mesh), energy +2.9% after two periods.
+        # Measured: period +0.8% with the water-fraction gauge (+3.0% with the count gauge,
+        # coarse mesh), energy +2.9% after two periods.
         assert abs(s["period_measured"] / T - 1) < 0.05
         assert abs(total[i2] - 1.0) < 0.08
     else:

@@ -47,13 +47,15 @@ KEYS = ["status", "kd", "wavelength", "target_height", "generated_height",
 SWEEP_KD = [0.5, 1.0, 2.0, 2.5, 3.0]
 
 
-def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81) -> list[str]:
+def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81,
+               per_height: float = 4.0) -> list[str]:
     """Overrides of ``regular_intermediate.toml`` for one kd. The rule: H = min(0.1 d,
     0.024 λ) (H/d ≤ 0.1, steepness ≤ 2.4%); 40 cells per wavelength, at least 1.2 rows per
     wave height with the still-water line on a row of nodes (the default transfer is not at
     rest when the surface cuts a row of cells: a still 0.5 m tank with the line 0.14 of a row
     off lost 2–3% of its surface volume in 10 s, on a row it changed by under 1%); air above
-    to 0.7 m or more; cells at most 2 : 1; 4 particles per wave height; Δt = T/800; a flume
+    to 0.7 m or more; cells at most 2 : 1; 4 particles per wave height (``per_height``,
+    ``--particles-per-height``); Δt = T/800; a flume
     of 4 wavelengths (more where the groups are fast, below) with a damping zone of 1.5;
     gauges at 1 and 2 wavelengths, and an array at 1, 1.1 and 1.25 (Mansard & Funke's
     spacings) that splits off the reflected wave; run until 4 periods have passed the far
@@ -75,7 +77,7 @@ def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81) -> l
     end = 3 * T + 2 * lam / cg + 6 * T
     return [f"domain.length={L:.6g}", f"domain.height={height:.9g}",
             f"mesh.nx={int(round(max(40 * L / lam, L / (2 * dy))))}",
-            f"mesh.ny={ny}", f"particles.spacing={H / 4:.6g}", f"wavemaker.kind='{paddle}'",
+            f"mesh.ny={ny}", f"particles.spacing={H / per_height:.6g}", f"wavemaker.kind='{paddle}'",
             f"wavemaker.height={H:.6g}", f"wavemaker.period={T:.8g}",
             f"wavemaker.ramp={3 * T:.6g}", f"absorption.length={1.5 * lam:.6g}",
             f"time.dt={T / 800:.6g}", f"time.end={end:.6g}",
@@ -87,13 +89,14 @@ def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81) -> l
             "checkpoint.interval=0"]
 
 
-def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None = None) -> dict:
+def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None = None,
+          per_height: float = 4.0) -> dict:
     path = path or ROOT / "validation" / "results" / "wave_trains_sweep.json"
     report = json.loads(path.read_text()) if path.exists() else {}
     for paddle in paddles:
         for kd in kds:
             case = load_case(ROOT / "cases" / "regular_intermediate.toml",
-                             sweep_case(kd, paddle) + list(overrides))
+                             sweep_case(kd, paddle, per_height=per_height) + list(overrides))
             name = f"{paddle}_kd{kd:g}" + (f"_{tag}" if tag else "")
             s = Simulation(case, out / f"sweep_{name}").run()
             h = s.get("height_at_gauges", {})
@@ -115,7 +118,9 @@ def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None =
                  "height_to_stroke": s["wavemaker"]["height_to_stroke"],
                  "stroke": s["wavemaker"]["stroke"], "cells": s["cells"],
                  "particles": s["particles"], "steps": s["steps"],
-                 "wall_seconds": s["wall_seconds"], "overrides": list(overrides)}
+                 "wall_seconds": s["wall_seconds"], "overrides": list(overrides),
+                 "particles_per_height": per_height,
+                 "gauge_method": case.gauges.method}
             report[name] = r
             print(paddle, kd, json.dumps({k: r[k] for k in (
                 "height_over_target_1_wavelength", "height_over_target_2_wavelengths",
@@ -131,6 +136,8 @@ def main(argv=None) -> int:
     ap.add_argument("--kd", nargs="+", type=float, default=SWEEP_KD)
     ap.add_argument("--paddles", nargs="+", default=["piston", "flap"],
                     choices=["piston", "flap"])
+    ap.add_argument("--particles-per-height", type=float, default=4.0,
+                    help="the sweep's particles per wave height (default 4)")
     ap.add_argument("--tag", default="", help="suffix of the sweep's entries (with --set)")
     ap.add_argument("--report", default=None, help="the sweep's JSON (default: "
                     "validation/results/wave_trains_sweep.json)")
@@ -142,7 +149,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     if args.sweep:
         sweep(args.kd, args.paddles, out, args.overrides, args.tag,
-              Path(args.report) if args.report else None)
+              Path(args.report) if args.report else None, args.particles_per_height)
         return 0
     results = ROOT / "validation" / "results"
     report_path = results / "wave_trains.json"

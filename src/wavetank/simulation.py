@@ -68,6 +68,11 @@ class Diagnostics:
             xs.append(0.5 * L)           # the standing-wave analysis reads the gauge at L/2
         self.gauge_x = np.array(xs)
         self.gauge_half_width = case.gauges.width or 4.0 * case.particles.spacing
+        self.gauge_fraction = None                       # (y_bottom, y_top, Δy) or the count
+        if case.gauges.method == "fraction":
+            self.gauge_fraction = (min(0.0, float(model.mesh.nodes[:, 1].min())),
+                                   float(model.mesh.nodes[:, 1].max()),
+                                   case.gauges.fraction_spacing or case.particles.spacing)
         self.rows_t, self.rows_e, self.rows_eta, self.rows_sv = [], [], [], []
         self.profiles: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self.bed = case.bed.profile() if case.bed is not None else None
@@ -118,8 +123,10 @@ class Diagnostics:
         self.gauges_csv = CsvSeries(
             out / "gauges.csv", gauge_cols,
             header={"gauge_x_m": " ".join(f"{x:g}" for x in self.gauge_x),
-                    "eta": "free-surface elevation above still water (m), from water particles "
-                           f"(hat kernel half-width {self.gauge_half_width:g} m)"})
+                    "eta": "free-surface elevation above still water (m), " + (
+                        "the water fraction integrated up the strip" if self.gauge_fraction
+                        else "the water particles' area in the strip") +
+                           f" (hat kernel half-width {self.gauge_half_width:g} m)"})
 
     def sample(self, dt: float) -> float:
         """One row of each series; returns the water's energy (J/m) for the guard."""
@@ -128,7 +135,7 @@ class Diagnostics:
                          bed=self.bed)
         eta = surface_elevation(m.particles, self.gauge_x, self.gauge_half_width,
                                 c.domain.length, self.still_depth, bed=self.bed,
-                                bed_mean=self._gauge_bed)
+                                bed_mean=self._gauge_bed, fraction=self.gauge_fraction)
         if self.breaking is not None:
             self.breaking.sample(m.time, m.particles)
         ke, pe = e["kinetic"] / self.e0, e["potential"] / self.e0
@@ -151,7 +158,7 @@ class Diagnostics:
         x0 = float(m.mesh.nodes[:, 0].min())
         dx = c.output.profile_spacing or 2.0 * c.particles.spacing
         x, eta = surface_profile(m.particles, x0, c.domain.length, dx, self.gauge_half_width,
-                                 self.still_depth, bed=self.bed)
+                                 self.still_depth, bed=self.bed, fraction=self.gauge_fraction)
         t = round(m.time, 9)
         with CsvSeries(out / f"profile_t{t:g}.csv", ["x", "eta"],
                        header={"t": f"{m.time:.6g}", "eta": "m above still water"}) as f:

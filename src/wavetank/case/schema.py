@@ -471,11 +471,19 @@ class Checkpoint(_Table):
 
 
 class Gauges(_Table):
-    """Free-surface gauges: η measured from the water particles in a strip around each x."""
+    """Free-surface gauges: η measured from the particles in a strip around each x."""
 
     x: list[float] = Field(default_factory=list)
     width: float | None = Field(None, gt=0, description="half-width of the gauge's hat kernel (m); "
                                 "default 4 Δx_p")
+    method: Literal["fraction", "count"] = Field(
+        "fraction", description="'fraction': the column's water fraction (water over all "
+        "particles) integrated up the strip, blind to the particles crowding; 'count': the "
+        "water particles' area in the strip (reads crowding as elevation). The profiles use "
+        "the same method")
+    fraction_spacing: float | None = Field(None, gt=0, description="spacing of the "
+                                           "water-fraction gauge's nodes up the strip (m); "
+                                           "default Δx_p")
     array: list[float] = Field(default_factory=list, description="gauges (a subset of x, at "
                                "least 2) whose records are split into incident and reflected "
                                "waves (regular and irregular waves)")

@@ -67,8 +67,24 @@ def fit_standing_wave(t, eta, omega_guess: float, omega2_guess: float | None = N
     scale = max(float(np.std(eta)), 1e-300)
     x_scale = np.concatenate([[omega_guess, omega_guess * 0.01] + ([omega2_guess] if with_second else []),
                               np.full(lin0.size, scale)])
-    sol = least_squares(residual, x0, x_scale=x_scale, method="lm",
-                        ftol=1e-15, xtol=1e-15, gtol=1e-15, max_nfev=2000 * x0.size)
+    if with_second:
+        # keep each frequency on its side of the guesses' midpoint: on a record of two periods
+        # the unbounded fit can hand the fundamental to the second term and fit a growing
+        # ripple with the first (seen on the reduced standing wave: ω → 3.59, ω2 → 1.64)
+        mid = 0.5 * (omega_guess + omega2_guess)
+        if omega_guess < omega2_guess:
+            (lo_w, hi_w), (lo_2, hi_2) = (0.5 * omega_guess, mid), (mid, 2.0 * omega2_guess)
+        else:
+            (lo_w, hi_w), (lo_2, hi_2) = (mid, 2.0 * omega_guess), (0.5 * omega2_guess, mid)
+        lb = np.full(x0.size, -np.inf)
+        ub = np.full(x0.size, np.inf)
+        lb[0], ub[0], lb[2], ub[2] = lo_w, hi_w, lo_2, hi_2
+        x0[0] = min(max(x0[0], lo_w), hi_w)
+        sol = least_squares(residual, x0, x_scale=x_scale, method="trf", bounds=(lb, ub),
+                            ftol=1e-15, xtol=1e-15, gtol=1e-15, max_nfev=2000 * x0.size)
+    else:
+        sol = least_squares(residual, x0, x_scale=x_scale, method="lm",
+                            ftol=1e-15, xtol=1e-15, gtol=1e-15, max_nfev=2000 * x0.size)
     x = sol.x
     omega, decay = float(x[0]), float(x[1])
     a, b = x[k], x[k + 1]

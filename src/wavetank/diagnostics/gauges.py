@@ -9,6 +9,22 @@ Over a bed z_b(x) (``bed``, a :class:`wavetank.mesh.bed.BedProfile`) the column 
 from the bed up: η = column height + z̄_b(x_g) − still level, with z̄_b the bed's mean under
 the same kernel and the still level measured from y = 0 (for a flat bed at 0 it is the still
 depth, and nothing changes).
+
+That count reads any change of the water's particle density as elevation: where the particles
+crowd under the surface (a long wave can pack them to twice their seeded density) the column
+holds more particle area than its height. The **water-fraction gauge** (``method =
+"fraction"``, :func:`surface_level`) does not: it measures where the water is, not how much
+particle area there is. On nodes y_j = y_0 + j Δy it forms the water fraction
+
+    φ_j = Σ_water W(x_p − x_g) T_j(y_p) / Σ_all W(x_p − x_g) T_j(y_p)
+
+(W the same hat in x, T_j the hat of half-width Δy at y_j; air and water particles both count
+in the denominator), and integrates it: level = y_0 + Σ_j φ_j m_j, m_j = ∫T_j (Δy, Δy/2 at the
+ends), η = level − still level. Where the particle density is uniform across each node's
+support the sum is exact for any level, so the gauge has no quantisation; a uniform change of
+density cancels in the ratio. Nodes no particle reaches count as solid (φ = 1) below the lowest
+reached node, else as their lower neighbour: under a bed the column is solid. The paddle and
+the walls cut both sums alike, so no edge correction is needed.
 """
 from __future__ import annotations
 
@@ -47,19 +63,112 @@ def _hat_integral(s, h):
 
 
 def surface_elevation(particles, x_gauges, half_width: float, length: float,
-                      still_depth: float, bed=None, bed_mean=None) -> np.ndarray:
+                      still_depth: float, bed=None, bed_mean=None, *,
+                      fraction: tuple[float, float, float] | None = None) -> np.ndarray:
     """η at each gauge (m above still water). With a ``bed``, ``still_depth`` is the still
     level above y = 0; ``bed_mean`` may pass the kernel means of the bed at the gauges (they
-    depend on the gauges only)."""
+    depend on the gauges only). ``fraction = (y_bottom, y_top, Δy)`` measures with the
+    water-fraction gauge (:func:`surface_level`) instead of the particle count."""
     xg = np.asarray(x_gauges, dtype=np.float64)
     if xg.size == 0:
         return np.zeros(0)
+    if fraction is not None:
+        return surface_level(particles, xg, half_width, *fraction) - still_depth
     col = _column_heights(particles.pos, particles.phase, particles.area, xg, half_width, length)
     if bed is None:
         return col - still_depth
     if bed_mean is None:
         bed_mean = bed.kernel_mean(xg, half_width, 0.0, length)
     return col + bed_mean - still_depth
+
+
+@jit
+def _fraction_sums(pos, phase, xg, h, y0, dy, ny):
+    """Σ_water and Σ_all of W(x_p − x_g) T_j(y_p) on ny nodes per gauge."""
+    ng = xg.shape[0]
+    ww = np.zeros((ng, ny))
+    wa = np.zeros((ng, ny))
+    for p in range(pos.shape[0]):
+        x = pos[p, 0]
+        r = (pos[p, 1] - y0) / dy
+        j = int(np.floor(r))
+        if j < 0:
+            j, r = 0, 0.0
+        if j > ny - 2:
+            j, r = ny - 2, 1.0
+        f = r - j
+        water = phase[p] == WATER
+        for g in range(ng):
+            s = abs(x - xg[g])
+            if s < h:
+                wx = 1.0 - s / h
+                wa[g, j] += wx * (1.0 - f)
+                wa[g, j + 1] += wx * f
+                if water:
+                    ww[g, j] += wx * (1.0 - f)
+                    ww[g, j + 1] += wx * f
+    return ww, wa
+
+
+@jit
+def _fraction_sums_grid(pos, phase, x0, dx, n, h, y0, dy, ny):
+    """:func:`_fraction_sums` for gauges x0 + g dx, g < n (a profile): each particle visits
+    only the gauges its hat reaches."""
+    ww = np.zeros((n, ny))
+    wa = np.zeros((n, ny))
+    for p in range(pos.shape[0]):
+        x = pos[p, 0]
+        r = (pos[p, 1] - y0) / dy
+        j = int(np.floor(r))
+        if j < 0:
+            j, r = 0, 0.0
+        if j > ny - 2:
+            j, r = ny - 2, 1.0
+        f = r - j
+        water = phase[p] == WATER
+        lo = max(0, int(np.ceil((x - h - x0) / dx)))
+        hi = min(n - 1, int(np.floor((x + h - x0) / dx)))
+        for g in range(lo, hi + 1):
+            s = abs(x - (x0 + g * dx))
+            if s < h:
+                wx = 1.0 - s / h
+                wa[g, j] += wx * (1.0 - f)
+                wa[g, j + 1] += wx * f
+                if water:
+                    ww[g, j] += wx * (1.0 - f)
+                    ww[g, j + 1] += wx * f
+    return ww, wa
+
+
+def _integrate_fraction(ww, wa, y0, dy):
+    """level = y_0 + Σ_j φ_j m_j for each row of the sums (see the module's docstring)."""
+    ng, ny = wa.shape
+    level = np.full(ng, y0)
+    m = np.full(ny, dy)
+    m[0] = m[-1] = 0.5 * dy
+    for g in range(ng):
+        reached = wa[g] > 0.0
+        phi = np.ones(ny)
+        prev = 1.0
+        for j in range(ny):
+            if reached[j]:
+                prev = ww[g, j] / wa[g, j]
+            phi[j] = prev
+        level[g] += float(phi @ m)
+    return level
+
+
+def surface_level(particles, x_gauges, half_width: float, y_bottom: float, y_top: float,
+                  dy: float) -> np.ndarray:
+    """The free surface's level (m above y = 0) at each gauge from the water fraction on nodes
+    Δy apart from ``y_bottom`` to ``y_top`` (the module's docstring)."""
+    xg = np.asarray(x_gauges, dtype=np.float64)
+    if xg.size == 0:
+        return np.zeros(0)
+    ny = max(2, int(np.ceil((y_top - y_bottom) / dy)) + 1)
+    ww, wa = _fraction_sums(particles.pos, particles.phase, xg, float(half_width),
+                            float(y_bottom), float(dy), ny)
+    return _integrate_fraction(ww, wa, float(y_bottom), float(dy))
 
 
 @jit
@@ -104,12 +213,20 @@ def _profile(pos, phase, area, x0, dx, n, h):
 
 
 def surface_profile(particles, x_start: float, x_end: float, spacing: float,
-                    half_width: float, still_depth: float, bed=None):
+                    half_width: float, still_depth: float, bed=None, *,
+                    fraction: tuple[float, float, float] | None = None):
     """η(x) on a uniform grid from ``x_start`` to ``x_end`` (the same hat kernel as the gauges,
     normalised by its part inside [x_start, x_end]). Returns (x, η). With a ``bed``,
-    ``still_depth`` is the still level above y = 0."""
+    ``still_depth`` is the still level above y = 0. ``fraction = (y_bottom, y_top, Δy)``
+    measures with the water fraction, as :func:`surface_level`."""
     n = int(np.floor((x_end - x_start) / spacing)) + 1
     x = x_start + spacing * np.arange(n)
+    if fraction is not None:
+        y0, y1, dy = (float(v) for v in fraction)
+        ny = max(2, int(np.ceil((y1 - y0) / dy)) + 1)
+        ww, wa = _fraction_sums_grid(particles.pos, particles.phase, float(x_start),
+                                     float(spacing), n, float(half_width), y0, dy, ny)
+        return x, _integrate_fraction(ww, wa, y0, dy) - still_depth
     col = _profile(particles.pos, particles.phase, particles.area, x_start, spacing, n,
                    half_width)
     lo = np.maximum(x_start, x - half_width) - x
