@@ -58,7 +58,12 @@ at kd = 2.5 and 0.962 / 0.979 at kd = 0.5):
   on the low-passed counts. kd = 2.5: 1.004 / 1.014 (1.015 at two wavelengths); kd = 1: 1.007
   / 1.020; kd = 2: 1.042 / 1.057 (flap 1.079 / 1.083); kd = 3: 1.080 / 1.083; but at kd = 0.5 (T = 3 s, not much slower than the filter)
   the particles crowd under the surface (1.9 times the seeded density 0.05 m under it) and the
-  count-based gauges read 1.05 / 1.15 with spikes of 2.4 H.
+  count-based gauges read 1.05 / 1.15 with spikes of 2.4 H. The water-fraction gauges (the
+  default since) do not read crowding: with 6 particles per wave height kd = 0.5 reads 0.873 /
+  0.947 (K_r 0.22) and kd = 2 1.013 / 1.019. The tangential shift at 6 per wave height: kd = 1,
+  2, 2.5, 3 read 1.009 / 0.988, 1.003 / 0.999, 1.022 / 1.015, 1.016 / 1.018, but kd = 0.5 0.848
+  / 0.912; the default free shift (4 per wave height) 0.971 / 0.971 at kd = 0.5 and 1.12–1.16
+  from kd = 2 to 3 (``wave_trains_sweep.json``, ``*_fraction``).
 
 The matrix is the pressure matrix with ρ = 1 and Δt = 1: it is factorised once, and again
 after each move of the mesh (piston). In the model the counts are taken at the start of the step
