@@ -18,7 +18,7 @@ from wavetank.waves.linear import (flap_height_to_stroke, piston_height_to_strok
 from wavetank.waves.motion import make_motion
 
 REGULAR = "cases/regular_intermediate.toml"
-SMALL = ["domain.length=6.0", "mesh.nx=60", "mesh.ny=8", "particles.spacing=0.025",
+SMALL = ["domain.length=6.0", "domain.height=0.8", "mesh.nx=60", "mesh.ny=8", "particles.spacing=0.025",
          "absorption.length=1.5", "gauges.x=[1.0]", "gauges.array=[]", "probes.points=[]",
          "output.progress=false"]
 
@@ -189,7 +189,7 @@ def test_active_absorption_keeps_a_reflected_train_a_standing_wave(tmp_path):
     from wavetank.output.timeseries import read_csv_series
 
     case = load_case(REGULAR, NO_FILES + [
-        "domain.length=6.28", "mesh.nx=80", "mesh.ny=16", "particles.spacing=0.0167",
+        "domain.length=6.28", "domain.height=0.8", "mesh.nx=80", "mesh.ny=16", "particles.spacing=0.0167",
         "wavemaker.period=2.9638", "wavemaker.height=0.04", "wavemaker.ramp=3.0",
         "wavemaker.active_absorption=true", "absorption.length=0", "time.end=21",
         "time.dt=0.004", "gauges.x=[1.57, 3.14]", "gauges.array=[]", "probes.points=[]",
