@@ -63,7 +63,11 @@ at kd = 2.5 and 0.962 / 0.979 at kd = 0.5):
   0.947 (K_r 0.22) and kd = 2 1.013 / 1.019. The tangential shift at 6 per wave height: kd = 1,
   2, 2.5, 3 read 1.009 / 0.988, 1.003 / 0.999, 1.022 / 1.015, 1.016 / 1.018, but kd = 0.5 0.848
   / 0.912; the default free shift (4 per wave height) 0.971 / 0.971 at kd = 0.5 and 1.12–1.16
-  from kd = 2 to 3 (``wave_trains_sweep.json``, ``*_fraction``).
+  from kd = 2 to 3 (``wave_trains_sweep.json``, ``*_fraction``). The tangential shift's price
+  shows there as lost volume (kd = 0.5: mean level −31 mm, surface volume −7.9%); with
+  ``solver.volume_correction_time = 1`` holding it (−1.3%) and 6 per wave height the incident
+  height reads 0.982, 0.990, 1.023, 1.019, 1.008 at kd = 0.5, 1, 2, 2.5, 3 (first harmonic
+  0.950 at kd = 0.5, 1.005–1.020 above).
 
 The matrix is the pressure matrix with ρ = 1 and Δt = 1: it is factorised once, and again
 after each move of the mesh (piston). In the model the counts are taken at the start of the step
