@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..jit import jit
+from ..jit import inline, jit
 from ..particles.state import WATER
 
 
@@ -82,6 +82,28 @@ def surface_elevation(particles, x_gauges, half_width: float, length: float,
     return col + bed_mean - still_depth
 
 
+@inline
+def _node_row(y, y0, dy, ny):
+    """The lower node j of the pair whose hats T_j, T_{j+1} hold height y, and y's fraction f
+    of the way to the upper one (clamped to the nodes' range)."""
+    r = (y - y0) / dy
+    j = int(np.floor(r))
+    if j < 0:
+        return 0, 0.0
+    if j > ny - 2:
+        return ny - 2, 1.0
+    return j, r - j
+
+
+@inline
+def _deposit(ww, wa, g, j, f, wx, water):
+    wa[g, j] += wx * (1.0 - f)
+    wa[g, j + 1] += wx * f
+    if water:
+        ww[g, j] += wx * (1.0 - f)
+        ww[g, j + 1] += wx * f
+
+
 @jit
 def _fraction_sums(pos, phase, xg, h, y0, dy, ny):
     """Σ_water and Σ_all of W(x_p − x_g) T_j(y_p) on ny nodes per gauge."""
@@ -90,23 +112,12 @@ def _fraction_sums(pos, phase, xg, h, y0, dy, ny):
     wa = np.zeros((ng, ny))
     for p in range(pos.shape[0]):
         x = pos[p, 0]
-        r = (pos[p, 1] - y0) / dy
-        j = int(np.floor(r))
-        if j < 0:
-            j, r = 0, 0.0
-        if j > ny - 2:
-            j, r = ny - 2, 1.0
-        f = r - j
+        j, f = _node_row(pos[p, 1], y0, dy, ny)
         water = phase[p] == WATER
         for g in range(ng):
             s = abs(x - xg[g])
             if s < h:
-                wx = 1.0 - s / h
-                wa[g, j] += wx * (1.0 - f)
-                wa[g, j + 1] += wx * f
-                if water:
-                    ww[g, j] += wx * (1.0 - f)
-                    ww[g, j + 1] += wx * f
+                _deposit(ww, wa, g, j, f, 1.0 - s / h, water)
     return ww, wa
 
 
@@ -118,25 +129,14 @@ def _fraction_sums_grid(pos, phase, x0, dx, n, h, y0, dy, ny):
     wa = np.zeros((n, ny))
     for p in range(pos.shape[0]):
         x = pos[p, 0]
-        r = (pos[p, 1] - y0) / dy
-        j = int(np.floor(r))
-        if j < 0:
-            j, r = 0, 0.0
-        if j > ny - 2:
-            j, r = ny - 2, 1.0
-        f = r - j
+        j, f = _node_row(pos[p, 1], y0, dy, ny)
         water = phase[p] == WATER
         lo = max(0, int(np.ceil((x - h - x0) / dx)))
         hi = min(n - 1, int(np.floor((x + h - x0) / dx)))
         for g in range(lo, hi + 1):
             s = abs(x - (x0 + g * dx))
             if s < h:
-                wx = 1.0 - s / h
-                wa[g, j] += wx * (1.0 - f)
-                wa[g, j + 1] += wx * f
-                if water:
-                    ww[g, j] += wx * (1.0 - f)
-                    ww[g, j + 1] += wx * f
+                _deposit(ww, wa, g, j, f, 1.0 - s / h, water)
     return ww, wa
 
 
