@@ -22,7 +22,10 @@ particle area there is. On nodes y_j = y_0 + j Δy it forms the water fraction
 in the denominator), and integrates it: level = y_0 + Σ_j φ_j m_j, m_j = ∫T_j (Δy, Δy/2 at the
 ends), η = level − still level. Where the particle density is uniform across each node's
 support the sum is exact for any level, so the gauge has no quantisation; a uniform change of
-density cancels in the ratio. Nodes no particle reaches count as solid (φ = 1) below the lowest
+density cancels in the ratio. Where a gap with no particles, wider than a node's support,
+separates the water from the air (seen at the reduced standing wave's antinode: 0.076 m at
+Δy = 0.05 m), φ jumps from 1 to 0 between two nodes and the level reads the gap's middle
+to within Δy/2. Nodes no particle reaches count as solid (φ = 1) below the lowest
 reached node, else as their lower neighbour: under a bed the column is solid. The paddle and
 the walls cut both sums alike, so no edge correction is needed.
 """
