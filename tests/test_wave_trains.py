@@ -176,3 +176,114 @@ def test_damping_zone_takes_energy_out_of_the_wave(tmp_path):
 
 NO_FILES = ["output.fields_interval=0", "output.particles_interval=0", "output.plots=false",
             "output.progress=false", "checkpoint.interval=0"]
+
+
+def _two_array_case(end: float):
+    """regular_intermediate (kd = 1, T = 1.6254 s) with an array near the paddle and one near
+    the far end; nothing is run."""
+    lam = 3.1415
+    near = [lam, 1.1 * lam, 1.25 * lam]
+    far = [10 * lam, 10.1 * lam, 10.25 * lam]
+    return load_case(ROOT / "cases" / "regular_intermediate.toml", [
+        f"gauges.x={near + [5 * lam] + far}", f"gauges.array={far}",
+        f"gauges.near_array={near}", f"time.end={end}"]), near, far
+
+
+def test_wave_train_figures_split_the_reflected_wave_at_both_arrays():
+    """Synthetic records of a train that decays along the flume, η = a e^{−μx} cos(ωt − kx),
+    plus a reflected wave b cos(ωt + kx + φ) of constant amplitude: the near and far arrays
+    return the incident height and K_r at each, their ratio is the decay e^{−μ Δx}, and each
+    gauge's settled height is the two waves' sum 2 (a² + b² + 2ab cos(2kx + φ))^½ (what a
+    gauge reads where a reflected wave is present). The settled window is whole periods from
+    ramp + x_far / c_g + SETTLE_PERIODS T. The records are steady from t = 0, so the two
+    windows read the same waves."""
+    from wavetank.simulation import SETTLE_PERIODS, wave_train_figures
+    from wavetank.waves.linear import group_velocity
+
+    case, near, far = _two_array_case(80.0)
+    d, T = 0.5, case.wavemaker.period
+    w = 2 * math.pi / T
+    k = wavenumber(w, d)
+    a0, mu, b, phi = 0.025, 0.004, 0.002, 0.9
+    xs = np.array(case.gauges.x)
+    t = np.arange(0.0, 80.0 + 1e-9, 0.01)
+    a = a0 * np.exp(-mu * xs)
+    eta = (a[None, :] * np.cos(w * t[:, None] - k * xs[None, :])
+           + b * np.cos(w * t[:, None] + k * xs[None, :] + phi))
+    r = wave_train_figures(case, t, eta, xs)
+    cg = group_velocity(k, d)
+    t_s, t_e = r["settled_window"]
+    assert t_s >= case.wavemaker.ramp + max(xs) / cg + SETTLE_PERIODS * T - 1e-9
+    assert ((t_e - t_s) / T) % 1 == pytest.approx(0, abs=1e-6)
+    a_near, a_far = a0 * np.exp(-mu * np.mean(near)), a0 * np.exp(-mu * np.mean(far))
+    assert r["incident_height_near_array"] == pytest.approx(2 * a_near, rel=2e-3)
+    assert r["incident_height_at_array"] == pytest.approx(2 * a_far, rel=2e-3)
+    assert r["incident_far_over_near"] == pytest.approx(
+        np.exp(-mu * (np.mean(far) - np.mean(near))), rel=3e-3)
+    assert r["reflection_coefficient"] == pytest.approx(b / a_far, rel=0.03)
+    assert r["reflection_coefficient_near_array"] == pytest.approx(b / a_near, rel=0.03)
+    for x, ax in zip(xs, a):
+        sum_height = 2 * math.sqrt(ax ** 2 + b ** 2 + 2 * ax * b * math.cos(2 * k * x + phi))
+        assert r["first_harmonic_height_at_gauges_settled"][f"x{x:g}"] * 0.05 == \
+            pytest.approx(sum_height, rel=2e-3)
+    # the far array's window is the settled one, and the near array's the same
+    assert r["array_window"] == r["array_window_near_array"]
+    assert r["array_window"][0] == pytest.approx(t_s, abs=0.011)
+
+
+def test_wave_train_figures_need_a_settled_window():
+    """A run that ends before the front has settled at the far gauges has no settled figures
+    (and the arrays fall back to the window after ramp + x / c_g + 2T)."""
+    from wavetank.simulation import wave_train_figures
+
+    case, near, far = _two_array_case(30.0)
+    xs = np.array(case.gauges.x)
+    t = np.arange(0.0, 30.0, 0.01)
+    eta = 0.02 * np.cos(2 * math.pi / case.wavemaker.period * t[:, None] - 2.0 * xs[None, :])
+    r = wave_train_figures(case, t, eta, xs)
+    assert "settled_window" not in r and "height_far_over_near_settled" not in r
+    from wavetank.waves.linear import group_velocity
+    cg = group_velocity(wavenumber(2 * math.pi / case.wavemaker.period, 0.5), 0.5)
+    assert r["array_window"][0] >= case.wavemaker.ramp + max(far) / cg + \
+        2 * case.wavemaker.period - 0.01
+    # one period sampled at 0.01 s (not a whole number of samples): leakage of under 1%
+    assert r["reflection_coefficient"] == pytest.approx(0.0, abs=0.01)
+    assert r["incident_far_over_near"] == pytest.approx(1.0, abs=0.01)
+
+
+def test_near_array_must_be_gauges_and_come_with_a_far_array():
+    from wavetank.case import CaseError
+
+    with pytest.raises(CaseError, match="not in gauges.x"):
+        load_case(ROOT / "cases" / "regular_intermediate.toml",
+                  ["gauges.near_array=[3.0, 3.3]"])
+    with pytest.raises(CaseError, match="set gauges.array too"):
+        load_case(ROOT / "cases" / "regular_intermediate.toml",
+                  ["gauges.array=[]", "gauges.near_array=[3.1416, 6.28]"])
+    with pytest.raises(CaseError, match="at least two"):
+        load_case(ROOT / "cases" / "regular_intermediate.toml", ["gauges.near_array=[3.1416]"])
+
+
+def test_linear_far_field_is_the_transfer_function_behind_the_front_and_rest_before_it():
+    """A piston's ramped sinusoid (kd = 2.5, 3 s ramp): far behind the front the linear record
+    is (H/2) cos(ωt − kx) with H = (H/S) S (Biesel), to 1e-3 H; before the fastest waves
+    (√(g d)) could arrive it is at rest; the front itself travels at the group velocity
+    (the record reaches half the height about ramp/2 + x / c_g after the start)."""
+    from wavetank.waves.linear import group_velocity, linear_far_field
+
+    d, T, H, ramp = 0.5, 0.9032, 0.03, 3.0
+    m = make_motion({"kind": "regular", "height": H, "period": T, "ramp": ramp}, d, 9.81, 60.0)
+    xs = [1.257, 12.5]
+    t, eta = linear_far_field(m.position, xs, 60.0, d, dt=0.005)
+    w = 2 * math.pi / T
+    k = wavenumber(w, d)
+    cg = group_velocity(k, d)
+    for x, e in zip(xs, eta):
+        late = t > ramp + x / cg + 15.0
+        np.testing.assert_allclose(e[late], 0.5 * H * np.cos(w * t[late] - k * x),
+                                   atol=1e-3 * H)
+        early = t < x / math.sqrt(9.81 * d) - 0.5
+        assert np.max(np.abs(e[early]), initial=0.0) < 1e-3 * H
+        env = np.array([np.max(np.abs(e[(t >= s) & (t < s + T)])) for s in t[::40]])
+        t_half = t[::40][np.argmax(env > 0.25 * H)]
+        assert t_half == pytest.approx(0.5 * ramp + x / cg, abs=T)

@@ -17,6 +17,10 @@ built from ``cases/regular_intermediate.toml`` at one resolution rule (stated in
 
     python validation/wave_trains.py --sweep              # about 25 min on one core
     python validation/wave_trains.py --sweep --kd 2.5 --paddles piston
+
+``--reanalyse DIR`` recomputes the figures from a finished run's ``case.toml`` and
+``gauges.csv`` (no simulation) and prints them; with ``--name`` they replace that entry's
+figures in ``wave_trains.json`` (its run settings are kept).
 """
 from __future__ import annotations
 
@@ -29,6 +33,7 @@ from pathlib import Path
 
 from wavetank import Simulation, load_case
 from wavetank.output.files import atomic_write_json
+from wavetank.simulation import linear_theory_figures, wave_train_figures_of_run
 from wavetank.waves.linear import group_velocity, period_of
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -41,7 +46,25 @@ KEYS = ["status", "kd", "wavelength", "target_height", "generated_height",
         "peak_frequency_at_gauges", "spectral_bin", "target_peak_frequency",
         "reflection_coefficient", "incident_height_at_array",
         "max_abs_surface_volume_drift", "volume_drift", "particles", "cells", "steps",
-        "wall_seconds", "wavemaker"]
+        "wall_seconds", "wavemaker", "settled_window", "height_at_gauges_settled",
+        "first_harmonic_height_at_gauges_settled", "height_far_over_near_settled",
+        "first_harmonic_far_over_near_settled", "incident_height_near_array",
+        "reflection_coefficient_near_array", "incident_far_over_near", "array_window"]
+LINEAR_KEYS = ["height_at_gauges", "height_far_over_near", "height_at_gauges_settled",
+               "height_far_over_near_settled", "first_harmonic_far_over_near_settled",
+               "incident_far_over_near", "reflection_coefficient"]
+
+
+def linear_theory(case, gauge_x) -> dict:
+    """The same figures of an ideal linear flume with the case's paddle motion and gauges."""
+    lin = linear_theory_figures(case, gauge_x)
+    return {k: lin[k] for k in LINEAR_KEYS if k in lin}
+
+
+# figures the gauges give (what --reanalyse recomputes); the rest describe the run
+FIGURES = ["linear_theory"] + [k for k in KEYS if k not in ("status", "particles", "cells", "steps", "wall_seconds",
+                                         "wavemaker", "max_abs_surface_volume_drift",
+                                         "volume_drift")]
 
 
 SWEEP_KD = [0.5, 1.0, 2.0, 2.5, 3.0]
@@ -130,6 +153,11 @@ def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None =
     return report
 
 
+def _gauge_x(run_dir: Path) -> list[float]:
+    from wavetank.output.timeseries import read_csv_header
+    return [float(v) for v in read_csv_header(run_dir / "gauges.csv")["gauge_x_m"].split()]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sweep", action="store_true", help="generated height for kd 0.5 to 3")
@@ -144,7 +172,23 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", nargs="+", default=CASES, choices=CASES)
     ap.add_argument("--out", default=str(ROOT / "validation" / "out" / "wave_trains"))
     ap.add_argument("--set", dest="overrides", action="append", default=[])
+    ap.add_argument("--reanalyse", metavar="DIR", help="recompute a finished run's figures")
+    ap.add_argument("--name", help="with --reanalyse: the wave_trains.json entry to update")
     args = ap.parse_args(argv)
+    if args.reanalyse:
+        run_dir = Path(args.reanalyse)
+        fig = wave_train_figures_of_run(run_dir)
+        fig["linear_theory"] = linear_theory(load_case(run_dir / "case.toml"),
+                                             _gauge_x(run_dir))
+        print(json.dumps({k: fig.get(k) for k in FIGURES if k in fig}, indent=1))
+        if args.name:
+            path = ROOT / "validation" / "results" / "wave_trains.json"
+            report = json.loads(path.read_text())
+            entry = report.setdefault(args.name, {})
+            entry.update({k: fig.get(k) for k in FIGURES})
+            entry["reanalysed_from"] = str(args.reanalyse)
+            atomic_write_json(path, report)
+        return 0
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.sweep:
@@ -159,6 +203,7 @@ def main(argv=None) -> int:
                          ["output.progress=false"] + args.overrides)
         s = Simulation(case, out / name).run()
         r = {k: s.get(k) for k in KEYS}
+        r["linear_theory"] = linear_theory(case, _gauge_x(out / name))
         r["overrides"] = args.overrides
         report[name] = r
         print(name, json.dumps({k: r[k] for k in ("generated_height_over_target",

@@ -694,23 +694,78 @@ def solitary_metrics(case: Case, model: Model, diag: Diagnostics, t_profile: flo
     return out
 
 
+# Periods after the wave group's arrival (ramp + x / c_g) before a gauge's record counts as
+# settled: the front of a ramped train overshoots. Linear theory overshoots little (regular_deep:
+# under 2.3% at 10 wavelengths once 2 periods have passed), but the simulated front at kd = 2.5
+# arrives later and reads up to 1.4 H until about 6 periods past the arrival at 10 wavelengths.
+SETTLE_PERIODS = 8
+
+
 def wave_train_metrics(case: Case, model: Model, diag: Diagnostics) -> dict:
+    """The wave-train figures of a run (:func:`wave_train_figures` on its gauge records)."""
+    t, _, eta = diag.arrays()
+    return wave_train_figures(case, t, eta, diag.gauge_x)
+
+
+def wave_train_figures_of_run(run_dir: str | Path) -> dict:
+    """:func:`wave_train_figures` of a finished (or stopped) run, from its saved ``case.toml``
+    and ``gauges.csv``: re-measure a run without running it again."""
+    from .case import load_case
+    from .output.timeseries import read_csv_header, read_csv_series
+
+    run_dir = Path(run_dir)
+    case = load_case(run_dir / "case.toml")
+    if case.wavemaker is None or case.wavemaker.motion not in ("regular", "irregular"):
+        raise ValueError(f"{run_dir}: not a wave-train run (wavemaker.motion must be "
+                         "'regular' or 'irregular')")
+    cols, data = read_csv_series(run_dir / "gauges.csv")
+    xs = [float(v) for v in read_csv_header(run_dir / "gauges.csv")["gauge_x_m"].split()]
+    if len(xs) != len(cols) - 1:
+        raise ValueError(f"{run_dir / 'gauges.csv'}: {len(xs)} gauge positions in the header "
+                         f"for {len(cols) - 1} columns")
+    return wave_train_figures(case, data[:, 0], data[:, 1:], xs)
+
+
+def linear_theory_figures(case: Case, gauge_x, dt: float | None = None) -> dict:
+    """:func:`wave_train_figures` of the records an ideal linear flume's gauges would give for
+    the case's paddle motion (``waves.linear.linear_far_field``): what the same analysis
+    reads of the ramp's front and the dispersion alone, to set against the run's."""
+    from .build import build_motion, still_depth_at_paddle
+    from .waves.linear import linear_far_field
+
+    wm = case.wavemaker
+    law = build_motion(case)
+    T = wm.period if wm.motion == "regular" else wm.tp
+    xs = np.asarray(gauge_x, float)
+    t, eta = linear_far_field(law.position, xs, case.time.end, still_depth_at_paddle(case),
+                              case.fluid.gravity, paddle=wm.kind,
+                              hinge_fraction=getattr(law, "hinge_fraction", 1.0),
+                              f_max=(2.0 if wm.motion == "regular" else 3.0) / T,
+                              dt=dt or case.output.interval)
+    return wave_train_figures(case, t, eta.T, xs)
+
+
+def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> dict:
     """Regular waves: mean zero-crossing height at each gauge once the wave train has arrived
     (t > ramp + x/c_g + 2T), over the target; the generated height at the first gauge at least
-    one wavelength from the paddle; the last gauge's height over it. Irregular waves: spectral
-    Hs and peak frequency at each gauge. Both: the reflection coefficient from the gauge array."""
+    one wavelength from the paddle; the last gauge's height over it. The same heights over one
+    *settled* window common to all gauges (from ramp + x_far/c_g + ``SETTLE_PERIODS`` T to the
+    end; ``*_settled``). Irregular waves: spectral Hs and peak frequency at each gauge. Both:
+    the reflection coefficient and the incident height from the gauge array, and with a
+    ``near_array`` its incident height over the same window and the far one's over it."""
     from .diagnostics import wave_analysis as wa
     from .waves.linear import group_velocity, wavenumber
 
     wm, d, g = case.wavemaker, case.initial.depth, case.fluid.gravity
-    t, _, eta = diag.arrays()
+    gauge_x = np.asarray(gauge_x, float)
     T = wm.period if wm.motion == "regular" else wm.tp
     k = wavenumber(2 * math.pi / T, d, g)
     cg = group_velocity(k, d, g)
     wavelength = 2 * math.pi / k
-    out = {"wavelength": wavelength, "kd": k * d, "group_velocity": cg}
+    target = wm.height if wm.motion == "regular" else wm.hs
+    out = {"wavelength": wavelength, "kd": k * d, "group_velocity": cg, "target_height": target}
     heights, harmonic = {}, {}
-    for j, xg in enumerate(diag.gauge_x):
+    for j, xg in enumerate(gauge_x):
         t_a = wm.ramp + xg / cg + 2 * T
         if t[-1] - t_a < 3 * T:
             continue
@@ -728,8 +783,6 @@ def wave_train_metrics(case: Case, model: Model, diag: Diagnostics) -> dict:
             out.setdefault("peak_frequency_at_gauges", {})[f"x{xg:g}"] = float(f[np.argmax(S)])
             out["spectral_bin"] = float(f[1] - f[0])
             out["target_peak_frequency"] = 1.0 / T
-    target = wm.height if wm.motion == "regular" else wm.hs
-    out["target_height"] = target
     out["height_at_gauges"] = {f"x{x:g}": h / target for x, h in heights.items()}
     if harmonic:
         # the first harmonic's height (what the transfer function predicts), the second's
@@ -752,20 +805,65 @@ def wave_train_metrics(case: Case, model: Model, diag: Diagnostics) -> dict:
         out["height_far_over_near"] = heights[far] / heights[x1]
         out["height_far_gauge"] = far
         out["wavelengths_between"] = (far - x1) / wavelength
-    if len(case.gauges.array) >= 2:
-        cols = [int(np.argmin(np.abs(diag.gauge_x - a))) for a in case.gauges.array]
-        t_a = wm.ramp + max(case.gauges.array) / cg + 2 * T
-        n_per = max(1, int((t[-1] - t_a) / T))
-        sel = (t >= t[-1] - n_per * T) & (t >= t_a)
-        if sel.sum() > 16:
-            try:
-                r = wa.incident_reflected(t[sel], eta[sel][:, cols].T, case.gauges.array, d, g,
-                                          0.5 / T, 1.5 / T if wm.motion == "regular" else 3.0 / T)
-                out["reflection_coefficient"] = r["reflection_coefficient"]
-                out["incident_height_at_array"] = r["hs_incident"] if wm.motion == "irregular" \
-                    else r["hs_incident"] / math.sqrt(2)
-            except ValueError:
-                pass
+    # one window for every gauge, once the front has passed the farthest one (inside the flume)
+    inside = gauge_x[(gauge_x > 0.0) & (gauge_x < case.domain.length)]
+    if wm.motion == "regular" and inside.size:
+        t_s = wm.ramp + float(inside.max()) / cg + SETTLE_PERIODS * T
+        n_per = int((t[-1] - t_s) / T)
+        if n_per >= 4:
+            t_s = t[-1] - n_per * T
+            out["settled_window"] = [float(t_s), float(t[-1])]
+            sel = t >= t_s
+            hs, fh = {}, {}
+            for j, xg in enumerate(gauge_x):
+                if not 0.0 < xg < case.domain.length:
+                    continue
+                h = wa.mean_height(t[sel], eta[sel, j], t_s, t[-1])
+                hh = wa.harmonic_heights(t[sel], eta[sel, j], T, t_s, t[-1])
+                if h is not None:
+                    hs[float(xg)] = h
+                if hh is not None:
+                    fh[float(xg)] = hh["first"]
+            out["height_at_gauges_settled"] = {f"x{x:g}": h / target for x, h in hs.items()}
+            out["first_harmonic_height_at_gauges_settled"] = {f"x{x:g}": h / target
+                                                              for x, h in fh.items()}
+            near = [x for x in hs if x >= wavelength * (1 - 1e-6)]
+            if near:
+                x1, far = min(near), max(hs)
+                out["height_far_over_near_settled"] = hs[far] / hs[x1]
+                if x1 in fh and far in fh and fh[x1] > 0:
+                    out["first_harmonic_far_over_near_settled"] = fh[far] / fh[x1]
+    arrays = {"": case.gauges.array, "_near_array": case.gauges.near_array}
+    window = None
+    for suffix, xs in arrays.items():
+        if len(xs) < 2:
+            continue
+        cols = [int(np.argmin(np.abs(gauge_x - a))) for a in xs]
+        if window is None:      # the far array's window; the near array uses the same one
+            t_a = wm.ramp + max(case.gauges.array) / cg + 2 * T
+            if "settled_window" in out:
+                t_a = out["settled_window"][0]
+            n_per = max(1, int((t[-1] - t_a) / T))
+            window = (t >= t[-1] - n_per * T - 1e-9) & (t >= t_a - 1e-9)
+        sel = window
+        if sel.sum() <= 16:
+            continue
+        try:
+            r = wa.incident_reflected(t[sel], eta[sel][:, cols].T, xs, d, g,
+                                      0.5 / T, 1.5 / T if wm.motion == "regular" else 3.0 / T)
+        except ValueError:
+            continue
+        h_i = r["hs_incident"] if wm.motion == "irregular" else r["hs_incident"] / math.sqrt(2)
+        if suffix:
+            out[f"reflection_coefficient{suffix}"] = r["reflection_coefficient"]
+            out[f"incident_height{suffix}"] = h_i
+        else:
+            out["reflection_coefficient"] = r["reflection_coefficient"]
+            out["incident_height_at_array"] = h_i
+        out[f"array_window{suffix}"] = [float(t[sel][0]), float(t[sel][-1])]
+    if out.get("incident_height_near_array") and out.get("incident_height_at_array"):
+        out["incident_far_over_near"] = (out["incident_height_at_array"]
+                                         / out["incident_height_near_array"])
     return out
 
 

@@ -487,15 +487,25 @@ class Gauges(_Table):
     array: list[float] = Field(default_factory=list, description="gauges (a subset of x, at "
                                "least 2) whose records are split into incident and reflected "
                                "waves (regular and irregular waves)")
+    near_array: list[float] = Field(default_factory=list, description="a second array (a "
+                                    "subset of x, at least 2), near the paddle: the incident "
+                                    "height there and at `array`, over the same settled "
+                                    "window, gives the height change along the flume free of "
+                                    "the reflected wave")
 
     @model_validator(mode="after")
     def _array_in_x(self) -> "Gauges":
-        missing = [a for a in self.array if not any(abs(a - x) < 1e-9 for x in self.x)]
-        if missing:
-            raise ValueError(f"gauges.array = {self.array}: {missing} are not in gauges.x; "
-                             "add them to gauges.x")
-        if len(self.array) == 1:
-            raise ValueError("gauges.array needs at least two gauges (or none)")
+        for name in ("array", "near_array"):
+            arr = getattr(self, name)
+            missing = [a for a in arr if not any(abs(a - x) < 1e-9 for x in self.x)]
+            if missing:
+                raise ValueError(f"gauges.{name} = {arr}: {missing} are not in gauges.x; "
+                                 "add them to gauges.x")
+            if len(arr) == 1:
+                raise ValueError(f"gauges.{name} needs at least two gauges (or none)")
+        if self.near_array and not self.array:
+            raise ValueError("gauges.near_array is compared with gauges.array: set gauges.array "
+                             "too (an array near the far end)")
         return self
 
 

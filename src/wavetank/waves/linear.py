@@ -19,6 +19,9 @@
   scaled so that 4 √m0 = Hs; ``gamma = 1`` is Pierson–Moskowitz.
 * ``irregular_components``: amplitudes and random phases of a discretised spectrum,
   reproducible from the seed.
+* ``linear_far_field(position, xs, t_end, depth)``: η(x, t) an ideal linear flume's gauges
+  read for a given paddle motion, ramp and front included (each frequency of the
+  displacement through the transfer function and its own dispersion relation).
 
 References: Dean & Dalrymple (1991), *Water Wave Mechanics for Engineers and Scientists*,
 ch. 6 (wavemaker theory); Fenton & McKee (1990), Coastal Eng. 14, 499–513; Hasselmann et al.
@@ -150,3 +153,44 @@ def damping_zone_reflection(strength_over_omega: float, length_over_wavelength: 
     sol = solve_ivp(rhs, [zl, 0.0], [1.0 + 0j, 0j], method="DOP853", rtol=1e-10, atol=1e-12)
     eta, u = sol.y[0, -1], sol.y[1, -1]
     return float(abs((eta - u) / (eta + u)))
+
+
+def linear_far_field(position, xs, t_end: float, depth: float, g: float = 9.81,
+                     paddle: str = "piston", hinge_fraction: float = 1.0,
+                     f_max: float = 2.0, dt: float = 0.01):
+    """η(x, t) at ``xs`` for 0 ≤ t ≤ ``t_end`` by linear wavemaker theory from the paddle's
+    displacement ``position(t)`` (at rest before t = 0): each frequency of the displacement
+    makes a progressive wave of height (H/S)(kd) times its stroke, leading the displacement
+    by a quarter period, η̂(x, ω) = i (H/S)(k d) X̂(ω) e^{−ikx}, propagated with its own k(ω)
+    (the evanescent modes, gone a depth or so from the paddle, are left out). What the
+    gauges of an ideal linear flume read, the ramp's front and its dispersion included.
+
+    The displacement is sampled every ``dt`` up to ``t_end`` and tapered to rest over one
+    more ``t_end / 20``; the record is padded with rest long enough that nothing wraps
+    round the FFT's period into [0, t_end] below ``f_max`` Hz (components above it are
+    dropped). Returns (t, η) with η of shape (len(xs), len(t))."""
+    xs = np.asarray(xs, float)
+    if t_end <= 0 or dt <= 0 or f_max <= 0:
+        raise ValueError("linear_far_field needs t_end, dt, f_max > 0")
+    taper = t_end / 20.0
+    cg_min = group_velocity(wavenumber(2 * math.pi * f_max, depth, g), depth, g)
+    period = t_end + taper + float(np.max(np.abs(xs), initial=0.0)) / cg_min + 2 * taper
+    n = int(math.ceil(period / dt))
+    n += n % 2
+    t = np.arange(n) * dt
+    X = np.asarray(position(np.minimum(t, t_end + taper)), float)
+    u = np.clip((t - t_end) / taper, 0.0, 1.0)
+    X = X * 0.5 * (1.0 + np.cos(np.pi * u))            # back to rest after t_end
+    Xf = np.fft.rfft(X)
+    f = np.fft.rfftfreq(n, dt)
+    keep = np.flatnonzero((f > 0) & (f <= f_max))
+    k = np.array([wavenumber(2 * math.pi * fi, depth, g) for fi in f[keep]])
+    hs = np.array([paddle_height_to_stroke(min(kd, 20.0), paddle, hinge_fraction)
+                   for kd in k * depth])
+    eta = np.empty((xs.size, n))
+    for i, x in enumerate(xs):
+        E = np.zeros_like(Xf)
+        E[keep] = 1j * hs * Xf[keep] * np.exp(-1j * k * x)
+        eta[i] = np.fft.irfft(E, n)
+    sel = t <= t_end + 1e-12
+    return t[sel], eta[:, sel]
