@@ -669,3 +669,36 @@ def test_gather_rows_matches_fancy_indexing(shape, dtype):
     out = np.empty_like(a)
     gather_rows(a, order, out)
     np.testing.assert_array_equal(out, a[order])
+
+
+def test_advect_rk3_shifted_carry_matches_twin(mesh):
+    """The shifted advection that carries the velocity field: the same positions as
+    ``advect_rk3_shifted``, and each velocity changed by the twin's ũ(x_new) − ũ(x_new − δ)
+    (ũ the interpolant of the end-of-step field), so a particle shifted in a uniform flow
+    keeps its velocity and one shifted in a shear takes the shear's difference."""
+    from wavetank.particles.kernels.advect import advect_rk3_shifted, advect_rk3_shifted_carry
+    rng = np.random.default_rng(29)
+    pos = random_points_inside(40, rng, margin=0.15)
+    dt = 0.02
+    _, cell0, status, cu, vu = run_advect(mesh, pos, cellular, 0.0)
+    su = np.ascontiguousarray(0.01 * rotation(mesh.centroids))
+    sv = np.ascontiguousarray(0.01 * rotation(mesh.nodes))
+    is_open = np.zeros(len(mesh.boundary_names), dtype=np.bool_)
+    ref, cref = pos.copy(), cell0.copy()
+    advect_rk3_shifted(ref, cref, mesh.inverse_maps, mesh.neighbours, mesh.triangles,
+                       mesh.nodes, cu, vu, dt, su, sv, is_open, status)
+    new, cell = pos.copy(), cell0.copy()
+    vel0 = rng.normal(size=pos.shape)
+    vel = vel0.copy()
+    advect_rk3_shifted_carry(new, vel, cell, mesh.inverse_maps, mesh.neighbours,
+                             mesh.triangles, mesh.nodes, cu, vu, dt, su, sv, is_open, status)
+    assert np.all(status == 0)
+    np.testing.assert_array_equal(new, ref)
+    np.testing.assert_array_equal(cell, cref)
+    for p in range(pos.shape[0]):
+        shift = naive.velocity_at(mesh.nodes, mesh.triangles, pos[p, 0], pos[p, 1], su, sv)
+        before = np.asarray(naive.velocity_at(mesh.nodes, mesh.triangles,
+                                              *(new[p] - np.asarray(shift)), cu, vu))
+        after = np.asarray(naive.velocity_at(mesh.nodes, mesh.triangles, *new[p], cu, vu))
+        np.testing.assert_allclose(vel[p] - vel0[p], after - before, rtol=0, atol=TOL)
+    assert np.max(np.abs(vel - vel0)) > 1e-4          # the field differs across the shifts

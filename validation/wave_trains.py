@@ -62,9 +62,9 @@ def linear_theory(case, gauge_x) -> dict:
 
 
 # figures the gauges give (what --reanalyse recomputes); the rest describe the run
-FIGURES = ["linear_theory"] + [k for k in KEYS if k not in ("status", "particles", "cells", "steps", "wall_seconds",
-                                         "wavemaker", "max_abs_surface_volume_drift",
-                                         "volume_drift")]
+FIGURES = ["linear_theory"] + [k for k in KEYS if k not in (
+    "status", "particles", "cells", "steps", "wall_seconds", "wavemaker",
+    "max_abs_surface_volume_drift", "volume_drift")]
 
 
 SWEEP_KD = [0.5, 1.0, 2.0, 2.5, 3.0]
@@ -110,6 +110,69 @@ def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81,
             "probes.points=[]", "probes.wall_force=false", "output.fields_interval=0",
             "output.particles_interval=0", "output.plots=false", "output.progress=false",
             "checkpoint.interval=0"]
+
+
+def decay_case(kd: float, per_height: float = 4.0, wavelengths: float = 5.0,
+               depth: float = 0.5, g: float = 9.81) -> list[str]:
+    """The sweep's flume and resolution for one kd (piston), made long enough to measure how
+    the settled train decays: a near array at 1, 1.1 and 1.25 wavelengths, gauges at every
+    wavelength, a far array ending ``wavelengths`` + 1 out (at 0.75 of a wavelength before
+    the 1.5-wavelength damping zone), run until 8 periods past the settled window's start
+    (ramp + x_far / c_g + 8 T; ``wave_train_figures``)."""
+    from wavetank.simulation import SETTLE_PERIODS
+
+    k = kd / depth
+    T = period_of(k, depth, g)
+    lam = 2 * math.pi / k
+    cg = group_velocity(k, depth, g)
+    x_far = (1 + wavelengths) * lam
+    L = x_far + 0.75 * lam + 1.5 * lam
+    near = [lam * (1 + 1e-6), 1.1 * lam, 1.25 * lam]
+    far = [x_far - 0.25 * lam, x_far - 0.15 * lam, x_far]
+    singles = [n * lam for n in range(2, int(wavelengths) + 1)]
+    xs = sorted(set(round(x, 6) for x in near + singles + far))
+    end = 3 * T + x_far / cg + (SETTLE_PERIODS + 8) * T
+    base = sweep_case(kd, "piston", depth, g, per_height)
+    dy = depth / int(math.ceil(1.2 * depth / min(0.1 * depth, 0.024 * lam)))
+    return base + [f"domain.length={L:.6g}",
+                   f"mesh.nx={int(round(max(40 * L / lam, L / (2 * dy))))}",
+                   f"time.end={end:.6g}", f"gauges.x={[round(x, 6) for x in xs]}",
+                   f"gauges.array={[round(x, 6) for x in far]}",
+                   f"gauges.near_array={[round(x, 6) for x in near]}"]
+
+
+DECAY_KEYS = ["kd", "settled_window", "height_at_gauges_settled",
+              "first_harmonic_height_at_gauges_settled", "height_far_over_near_settled",
+              "first_harmonic_far_over_near_settled", "incident_height_near_array",
+              "incident_height_at_array", "incident_far_over_near", "reflection_coefficient",
+              "reflection_coefficient_near_array", "target_height", "surface_volume_drift",
+              "particles", "cells", "steps", "wall_seconds", "status"]
+
+
+def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
+          wavelengths: float) -> dict:
+    """Run :func:`decay_case` for each kd; store the settled figures (and linear theory's)."""
+    report = json.loads(path.read_text()) if path.exists() else {}
+    for kd in kds:
+        case = load_case(ROOT / "cases" / "regular_intermediate.toml",
+                         decay_case(kd, per_height, wavelengths) + list(overrides))
+        name = f"decay_kd{kd:g}" + (f"_{tag}" if tag else "")
+        s = Simulation(case, out / name).run()
+        r = {k: s.get(k) for k in DECAY_KEYS}
+        far, near = r.get("incident_height_at_array"), r.get("incident_height_near_array")
+        if far and near:
+            n = wavelengths - 0.175     # between the arrays' middles, in wavelengths
+            r["incident_decay_per_wavelength"] = 1.0 - (far / near) ** (1.0 / n)
+        r["linear_theory"] = linear_theory(case, _gauge_x(out / name))
+        r.update({"overrides": list(overrides), "particles_per_height": per_height,
+                  "wavelengths": wavelengths})
+        report[name] = r
+        print(name, json.dumps({k: r.get(k) for k in (
+            "incident_far_over_near", "incident_decay_per_wavelength",
+            "height_far_over_near_settled", "reflection_coefficient", "wall_seconds")}),
+            flush=True)
+        atomic_write_json(path, report)
+    return report
 
 
 def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None = None,
@@ -172,6 +235,9 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", nargs="+", default=CASES, choices=CASES)
     ap.add_argument("--out", default=str(ROOT / "validation" / "out" / "wave_trains"))
     ap.add_argument("--set", dest="overrides", action="append", default=[])
+    ap.add_argument("--decay", action="store_true", help="the settled train's decay over "
+                    "--wavelengths in the sweep's flume, lengthened (wave_trains_decay.json)")
+    ap.add_argument("--wavelengths", type=float, default=5.0)
     ap.add_argument("--reanalyse", metavar="DIR", help="recompute a finished run's figures")
     ap.add_argument("--name", help="with --reanalyse: the wave_trains.json entry to update")
     args = ap.parse_args(argv)
@@ -191,6 +257,12 @@ def main(argv=None) -> int:
         return 0
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.decay:
+        decay(args.kd, out, args.overrides, args.tag,
+              Path(args.report) if args.report else
+              ROOT / "validation" / "results" / "wave_trains_decay.json",
+              args.particles_per_height, args.wavelengths)
+        return 0
     if args.sweep:
         sweep(args.kd, args.paddles, out, args.overrides, args.tag,
               Path(args.report) if args.report else None, args.particles_per_height)

@@ -156,6 +156,7 @@ def build_model(case: Case, mesh=None) -> Model:
                   shift_time=case.particles.shift_time,
                   shift_surface=case.particles.shift_surface,
                   shift_slow_time=case.particles.shift_slow_time,
+                  shift_carry_velocity=case.particles.shift_carry_velocity,
                   rho_water=case.fluid.rho_water,
                   projection_weighting=case.solver.projection_weighting)
     if motion is not None:

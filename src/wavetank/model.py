@@ -19,7 +19,8 @@ t^{n+1} is this fixed sequence (DESIGN §1):
 8. move mesh   a piston (or flap) moves to X(t^{n+1}); the mesh stretches with it (geometry
                refreshed; a flap's wall normals turn with it)
 9. advect      Ralston RK3 through the end-of-step interpolant (Eq. 11), plus step 2b's
-               displacement read at the start point (positions only, never velocities),
+               displacement read at the start point (positions only; with
+               particles.shift_carry_velocity the velocity gains ũ(x + δ) − ũ(x) too),
                walking each particle from its cell on the moved mesh; air leaving the open top
                is removed
 10. reseed     cells at the open top that run short of particles get air (counted)
@@ -39,7 +40,7 @@ from .fem import GradientProjector, PressureSolver, cell_gradient, vertex_mean
 from .mesh import MeshError, TriangleMesh
 from .mesh.moving import PistonStretch
 from .particles import Particles
-from .particles.kernels.advect import advect_rk3, advect_rk3_shifted
+from .particles.kernels.advect import advect_rk3, advect_rk3_shifted, advect_rk3_shifted_carry
 from .particles.kernels.health import first_non_finite
 from .particles.kernels.locate import brute_force_locate
 from .particles.reseed import reseed_air
@@ -85,7 +86,8 @@ class Model:
                  volume_correction_time: float = 0.0, damping=None,
                  vertex_weighting: str = "area", shift_time: float = 0.0,
                  projection_weighting: str = "volume", shift_surface: str = "free",
-                 rho_water: float = 1000.0, shift_slow_time: float = 0.0):
+                 rho_water: float = 1000.0, shift_slow_time: float = 0.0,
+                 shift_carry_velocity: bool = False):
         self.mesh = mesh
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
@@ -128,6 +130,7 @@ class Model:
         self.reseed = reseed            # None or (n_min, n_max, rng)
         self.volume_correction_time = float(volume_correction_time)
         self.shifter = None
+        self.shift_carry_velocity = bool(shift_carry_velocity)
         if shift_time > 0.0:
             self.shifter = ParticleShifter(mesh, dirichlet, self.is_open, particles.area,
                                            shift_time, self.averager, method=pressure_method,
@@ -285,6 +288,10 @@ class Model:
         if shift is None:
             advect_rk3(parts.pos, parts.cell, mesh.inverse_maps, mesh.neighbours,
                        mesh.triangles, mesh.nodes, u_new, vu_new, dt, self.is_open, status)
+        elif self.shift_carry_velocity:
+            advect_rk3_shifted_carry(parts.pos, parts.vel, parts.cell, mesh.inverse_maps,
+                                     mesh.neighbours, mesh.triangles, mesh.nodes, u_new,
+                                     vu_new, dt, shift[0], shift[1], self.is_open, status)
         else:
             advect_rk3_shifted(parts.pos, parts.cell, mesh.inverse_maps, mesh.neighbours,
                                mesh.triangles, mesh.nodes, u_new, vu_new, dt, shift[0],

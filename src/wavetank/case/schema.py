@@ -143,6 +143,11 @@ class Particles(_Table):
                                    "with 'free' it replaces the fast shift (kd = 2.5: 1.00 H; "
                                    "kd = 0.5: particles crowd under the surface, 1.15 H); "
                                    "0: off")
+    shift_carry_velocity: bool = Field(False, description="carry the mesh's velocity field "
+                                       "along the shift: a shifted particle's velocity gains "
+                                       "ũ(x + δ) − ũ(x) (the Taylor correction SPH applies "
+                                       "to shifted particles), so the shift does not advect "
+                                       "the flow's momentum")
 
 
 class Transfer(_Table):

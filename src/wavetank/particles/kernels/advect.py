@@ -73,6 +73,36 @@ def advect_rk3_shifted(pos, cell, imap, nbr, tri, nodes, cu, vu, dt, su, sv, is_
         _land(p, xn + dx, yn + dy, c3, pos, cell, imap, nbr, tri, nodes, is_open, status)
 
 
+@jit_parallel
+def advect_rk3_shifted_carry(pos, vel, cell, imap, nbr, tri, nodes, cu, vu, dt, su, sv,
+                             is_open, status):
+    """``advect_rk3_shifted`` that also carries the mesh's velocity field along the shift:
+    u_p ← u_p + ũ(RK3(x) + δ) − ũ(RK3(x)) (the end-of-step interpolant ũ), the first-order
+    Taylor correction that SPH applies to shifted particles (Xu et al. 2009, Lind et al.
+    2012). Without it a shifted particle takes its velocity to where the flow differs, and
+    the next transfer advects the mesh's momentum by the shift. Particles that left through
+    an open boundary (status 1) are not corrected."""
+    n = pos.shape[0]
+    for p in prange(n):
+        x = pos[p, 0]
+        y = pos[p, 1]
+        c, s, t = walk(x, y, cell[p], imap, nbr, MAX_STEPS)
+        xq, yq = x, y
+        if s != FOUND:
+            xq, yq = clamp_into(imap, tri, nodes, c, x, y)
+        l0, l1, l2 = barycentric(imap, c, xq, yq)
+        k1x, k1y = interpolate(c, l0, l1, l2, tri, cu, vu)
+        dx, dy = interpolate(c, l0, l1, l2, tri, su, sv)
+        xn, yn, c3 = _rk3(x, y, k1x, k1y, c, imap, nbr, tri, nodes, cu, vu, dt)
+        ux0, uy0, cn = _velocity(xn, yn, c3, imap, nbr, tri, nodes, cu, vu)
+        _land(p, xn + dx, yn + dy, cn, pos, cell, imap, nbr, tri, nodes, is_open, status)
+        if status[p] != 1:
+            ux1, uy1, _ = _velocity(pos[p, 0], pos[p, 1], cell[p], imap, nbr, tri, nodes,
+                                    cu, vu)
+            vel[p, 0] += ux1 - ux0
+            vel[p, 1] += uy1 - uy0
+
+
 @inline
 def _land(p, xn, yn, c_guess, pos, cell, imap, nbr, tri, nodes, is_open, status):
     """Locate the particle's new position from ``c_guess`` and store it with its status."""
