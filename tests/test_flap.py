@@ -18,9 +18,9 @@ from wavetank.waves.linear import (flap_height_to_stroke, piston_height_to_strok
 from wavetank.waves.motion import make_motion
 
 REGULAR = "cases/regular_intermediate.toml"
-SMALL = ["domain.length=6.0", "domain.height=0.8", "mesh.nx=60", "mesh.ny=8", "particles.spacing=0.025",
-         "absorption.length=1.5", "gauges.x=[1.0]", "gauges.array=[]", "probes.points=[]",
-         "output.progress=false"]
+SMALL = ["domain.length=6.0", "domain.height=0.8", "mesh.nx=60", "mesh.ny=8",
+         "particles.spacing=0.025", "absorption.length=1.5", "gauges.x=[1.0]", "gauges.array=[]",
+         "gauges.near_array=[]", "probes.points=[]", "output.progress=false"]
 
 
 def _profile_transfer(kd: float, f) -> float:
@@ -169,7 +169,8 @@ def test_reduced_regular_waves_have_the_linear_theory_height(kind, tmp_path):
     has K_r ≈ 5% from its short damping zone, which modulates heights by ±K_r."""
     case = load_case(REGULAR, NO_FILES + [
         f"wavemaker.kind='{kind}'", "domain.length=7.85", "mesh.nx=100", "time.end=13.5",
-        "absorption.length=3.14", "gauges.x=[3.14]", "gauges.array=[]", "probes.points=[]",
+        "absorption.length=3.14", "gauges.x=[3.14]", "gauges.array=[]", "gauges.near_array=[]",
+        "probes.points=[]",
         "probes.wall_force=false"])
     from wavetank import Simulation
 
@@ -198,7 +199,8 @@ def test_active_absorption_keeps_a_reflected_train_a_standing_wave(tmp_path):
         "domain.length=6.28", "domain.height=0.8", "mesh.nx=80", "mesh.ny=16", "particles.spacing=0.0167",
         "wavemaker.period=2.9638", "wavemaker.height=0.04", "wavemaker.ramp=3.0",
         "wavemaker.active_absorption=true", "absorption.length=0", "time.end=21",
-        "time.dt=0.004", "gauges.x=[1.57, 3.14]", "gauges.array=[]", "probes.points=[]",
+        "time.dt=0.004", "gauges.x=[1.57, 3.14]", "gauges.array=[]", "gauges.near_array=[]",
+        "probes.points=[]",
         "probes.wall_force=false"])
     s = Simulation(case, tmp_path / "absorb").run()
     assert s["status"] == "completed" and s["wavemaker"]["active_absorption"]

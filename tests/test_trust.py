@@ -53,7 +53,7 @@ def run(case_path, overrides, out, **kw):
 
 
 FLAP_ABSORBING = ["domain.length=6.0", "mesh.nx=60", "mesh.ny=8", "particles.spacing=0.025",
-                  "absorption.length=0", "gauges.x=[1.0]", "gauges.array=[]",
+                  "absorption.length=0", "gauges.x=[1.0]", "gauges.array=[]", "gauges.near_array=[]",
                   "probes.points=[]", "probes.wall_force=false", "wavemaker.kind=flap",
                   "wavemaker.hinge_depth=0.3", "wavemaker.active_absorption=true",
                   "time.end=1.2", "time.dt=0.004"] + QUIET

@@ -107,9 +107,18 @@ def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81,
             f"gauges.x=[{lam * (1 + 1e-6):.6g}, {1.1 * lam:.6g}, {1.25 * lam:.6g}, "
             f"{2 * lam:.6g}]",
             f"gauges.array=[{lam * (1 + 1e-6):.6g}, {1.1 * lam:.6g}, {1.25 * lam:.6g}]",
-            "probes.points=[]", "probes.wall_force=false", "output.fields_interval=0",
+            "gauges.near_array=[]", "probes.points=[]", "probes.wall_force=false", "output.fields_interval=0",
             "output.particles_interval=0", "output.plots=false", "output.progress=false",
             "checkpoint.interval=0"]
+
+
+def _store(path: Path, name: str, entry: dict) -> dict:
+    """Put one entry into the JSON report at ``path``, re-read just before writing so that
+    runs in other processes writing other entries are kept."""
+    report = json.loads(path.read_text()) if path.exists() else {}
+    report[name] = entry
+    atomic_write_json(path, report)
+    return report
 
 
 def decay_case(kd: float, per_height: float = 4.0, wavelengths: float = 5.0,
@@ -166,12 +175,11 @@ def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
         r["linear_theory"] = linear_theory(case, _gauge_x(out / name))
         r.update({"overrides": list(overrides), "particles_per_height": per_height,
                   "wavelengths": wavelengths})
-        report[name] = r
         print(name, json.dumps({k: r.get(k) for k in (
             "incident_far_over_near", "incident_decay_per_wavelength",
             "height_far_over_near_settled", "reflection_coefficient", "wall_seconds")}),
             flush=True)
-        atomic_write_json(path, report)
+        report = _store(path, name, r)
     return report
 
 
@@ -207,12 +215,11 @@ def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None =
                  "wall_seconds": s["wall_seconds"], "overrides": list(overrides),
                  "particles_per_height": per_height,
                  "gauge_method": case.gauges.method}
-            report[name] = r
             print(paddle, kd, json.dumps({k: r[k] for k in (
                 "height_over_target_1_wavelength", "height_over_target_2_wavelengths",
                 "first_harmonic_over_target_1_wavelength", "incident_height_over_target",
                 "reflection_coefficient", "wall_seconds")}), flush=True)
-            atomic_write_json(path, report)
+            report = _store(path, name, r)
     return report
 
 
@@ -229,9 +236,10 @@ def main(argv=None) -> int:
                     choices=["piston", "flap"])
     ap.add_argument("--particles-per-height", type=float, default=4.0,
                     help="the sweep's particles per wave height (default 4)")
-    ap.add_argument("--tag", default="", help="suffix of the sweep's entries (with --set)")
-    ap.add_argument("--report", default=None, help="the sweep's JSON (default: "
-                    "validation/results/wave_trains_sweep.json)")
+    ap.add_argument("--tag", default="", help="suffix of the entries' names (with --set)")
+    ap.add_argument("--report", default=None, help="the JSON the figures go to (default: "
+                    "validation/results/wave_trains.json, wave_trains_sweep.json with --sweep, "
+                    "wave_trains_decay.json with --decay)")
     ap.add_argument("--cases", nargs="+", default=CASES, choices=CASES)
     ap.add_argument("--out", default=str(ROOT / "validation" / "out" / "wave_trains"))
     ap.add_argument("--set", dest="overrides", action="append", default=[])
@@ -268,8 +276,7 @@ def main(argv=None) -> int:
               Path(args.report) if args.report else None, args.particles_per_height)
         return 0
     results = ROOT / "validation" / "results"
-    report_path = results / "wave_trains.json"
-    report = json.loads(report_path.read_text()) if report_path.exists() else {}
+    report_path = Path(args.report) if args.report else results / "wave_trains.json"
     for name in args.cases:
         case = load_case(ROOT / "cases" / f"{name}.toml",
                          ["output.progress=false"] + args.overrides)
@@ -277,7 +284,6 @@ def main(argv=None) -> int:
         r = {k: s.get(k) for k in KEYS}
         r["linear_theory"] = linear_theory(case, _gauge_x(out / name))
         r["overrides"] = args.overrides
-        report[name] = r
         print(name, json.dumps({k: r[k] for k in ("generated_height_over_target",
                                                    "height_far_over_near",
                                                    "reflection_coefficient", "wall_seconds")}),
@@ -285,8 +291,9 @@ def main(argv=None) -> int:
         for png in ("height_along_flume.png", "spectrum.png"):
             if (out / name / png).exists():
                 shutil.copy(out / name / png, results / f"wave_trains_{name}_{png}")
-        atomic_write_json(report_path, report)
-        atomic_write_json(out / "wave_trains.json", report)
+        entry = name + (f"_{args.tag}" if args.tag else "")
+        _store(report_path, entry, r)
+        _store(out / "wave_trains.json", entry, r)
     return 0
 
 

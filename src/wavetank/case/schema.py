@@ -147,7 +147,12 @@ class Particles(_Table):
                                        "along the shift: a shifted particle's velocity gains "
                                        "ũ(x + δ) − ũ(x) (the Taylor correction SPH applies "
                                        "to shifted particles), so the shift does not advect "
-                                       "the flow's momentum")
+                                       "the flow's momentum. Measured on kd = 2.5 "
+                                       "(validation/wave_trains.py --decay, tangential + "
+                                       "volume correction): the settled train decays 1.47% "
+                                       "per wavelength with it, 1.25% without; with the free "
+                                       "shift the train still grows (1.43–1.64 H five "
+                                       "wavelengths out), so it is off")
 
 
 class Transfer(_Table):

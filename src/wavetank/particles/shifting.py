@@ -1,4 +1,5 @@
-"""Particle shifting: move the particles (never their velocities) so that they stay evenly spread.
+"""Particle shifting: move the particles (not their velocities, unless asked) so that they stay
+evenly spread.
 
 Why. The velocity interpolant (P0 cell values, vertex averages, sub-triangles) is not
 divergence free inside a cell. In an oscillating flow the particles therefore drift into layers
@@ -68,6 +69,15 @@ at kd = 2.5 and 0.962 / 0.979 at kd = 0.5):
   ``solver.volume_correction_time = 1`` holding it (−1.3%) and 6 per wave height the incident
   height reads 0.982, 0.990, 1.023, 1.019, 1.008 at kd = 0.5, 1, 2, 2.5, 3 (first harmonic
   0.950 at kd = 0.5, 1.005–1.020 above).
+
+``particles.shift_carry_velocity`` adds to each shifted particle's velocity the change of the
+end-of-step interpolant across its shift, ũ(x + δ) − ũ(x) (SPH's Taylor correction of
+shifted particles, Xu et al. 2009). It is not what feeds the deep waves: with the free shift
+the kd = 2.5 train still grows (1.10–1.24 H one wavelength out, 1.43–1.64 H five out, wave
+by wave until the run was stopped at 16.5 s, in the sweep's flume lengthened,
+``wave_trains.py --decay``), and with the tangential shift and the volume
+correction the settled train decays 1.47% per wavelength with it against 1.25% without. So it
+is off by default.
 
 The matrix is the pressure matrix with ρ = 1 and Δt = 1: it is factorised once, and again
 after each move of the mesh (piston). In the model the counts are taken at the start of the step
