@@ -287,3 +287,46 @@ def test_linear_far_field_is_the_transfer_function_behind_the_front_and_rest_bef
         env = np.array([np.max(np.abs(e[(t >= s) & (t < s + T)])) for s in t[::40]])
         t_half = t[::40][np.argmax(env > 0.25 * H)]
         assert t_half == pytest.approx(0.5 * ramp + x / cg, abs=T)
+
+
+def test_nls_envelope_uniform_train_takes_the_stokes_phase_and_keeps_its_amplitude():
+    """A uniform train (no ramp: A = a everywhere in τ) keeps |A| = a and turns its phase by
+    −k₀³ a² x (Stokes' shortening at fixed ω); ∫|A|² dτ of a ramped one is conserved."""
+    from wavetank.waves.envelope import envelope_coefficients, nls_envelope
+
+    T, d, a = 0.9032, 0.5, 0.015
+    tau = np.arange(0.0, 40.0, 0.02)
+    A, _ = nls_envelope(np.full(tau.size, a), tau, [5.0, 12.0], T, d)
+    k0 = envelope_coefficients(T, d)["k0"]
+    for x, row in zip([5.0, 12.0], A):
+        np.testing.assert_allclose(np.abs(row), a, rtol=1e-9)
+        np.testing.assert_allclose(np.angle(row), -k0 ** 3 * a * a * x, atol=1e-9)
+    ramp = a * np.clip(np.minimum(tau - 5.0, 35.0 - tau) / 3.0, 0.0, 1.0)
+    A, _ = nls_envelope(ramp, tau, [3.0, 13.0], T, d)
+    e0 = np.sum(ramp ** 2)
+    for row in A:
+        assert np.sum(np.abs(row) ** 2) == pytest.approx(e0, rel=1e-9)
+
+
+def test_nls_envelope_without_nonlinearity_is_linear_theory():
+    """ν = 0: the envelope of a ramped piston train is linear theory's (``linear_far_field``,
+    sampled as the largest |η| over each period) at 12.5 m (kd = 2.5): within 0.5% of H behind
+    the front (from 25 s), and within 2% of H through the front, where the envelope equation's
+    quadratic dispersion (narrow band) and the per-period sampling differ."""
+    from wavetank.waves.envelope import nls_envelope
+    from wavetank.waves.linear import linear_far_field
+
+    T, d, H, ramp = 0.9032, 0.5, 0.03, 3.0
+    m = make_motion({"kind": "regular", "height": H, "period": T, "ramp": ramp}, d, 9.81, 40.0)
+    t, eta = linear_far_field(m.position, [12.5], 40.0, d, dt=0.01)
+    tau = np.arange(-20.0, 100.0, 0.01)
+    r = np.clip(np.minimum(tau, 60.0 - tau) / ramp, 0.0, 1.0)     # up at 0, down by 60 s
+    a = 0.5 * H * 0.5 * (1 - np.cos(np.pi * r))
+    A, tl = nls_envelope(a, tau, [12.5], T, d, nonlinear=False)
+    # the linear record's envelope: the largest |η| over each period
+    starts = np.arange(17.0, 38.0, T)
+    env_lin = np.array([np.max(np.abs(eta[0][(t >= s) & (t < s + T)])) for s in starts])
+    env_nls = np.interp(starts + 0.5 * T, tl[0], np.abs(A[0]))
+    late = starts > 25.0
+    np.testing.assert_allclose(env_nls[late], env_lin[late], atol=0.005 * H)
+    np.testing.assert_allclose(env_nls, env_lin, atol=0.02 * H)

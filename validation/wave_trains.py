@@ -33,7 +33,8 @@ from pathlib import Path
 
 from wavetank import Simulation, load_case
 from wavetank.output.files import atomic_write_json
-from wavetank.simulation import linear_theory_figures, wave_train_figures_of_run
+from wavetank.simulation import (linear_theory_figures, nls_theory_figures,
+                                 wave_train_figures_of_run)
 from wavetank.waves.linear import group_velocity, period_of
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -61,8 +62,14 @@ def linear_theory(case, gauge_x) -> dict:
     return {k: lin[k] for k in LINEAR_KEYS if k in lin}
 
 
+def nls_theory(case, gauge_x) -> dict | None:
+    """The same figures of the weakly nonlinear (deep-water NLS) envelope, regular waves."""
+    nls = nls_theory_figures(case, gauge_x)
+    return None if nls is None else {k: nls[k] for k in LINEAR_KEYS if k in nls}
+
+
 # figures the gauges give (what --reanalyse recomputes); the rest describe the run
-FIGURES = ["linear_theory"] + [k for k in KEYS if k not in (
+FIGURES = ["linear_theory", "nls_theory"] + [k for k in KEYS if k not in (
     "status", "particles", "cells", "steps", "wall_seconds", "wavemaker",
     "max_abs_surface_volume_drift", "volume_drift")]
 
@@ -173,6 +180,7 @@ def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
             n = wavelengths - 0.175     # between the arrays' middles, in wavelengths
             r["incident_decay_per_wavelength"] = 1.0 - (far / near) ** (1.0 / n)
         r["linear_theory"] = linear_theory(case, _gauge_x(out / name))
+        r["nls_theory"] = nls_theory(case, _gauge_x(out / name))
         r.update({"overrides": list(overrides), "particles_per_height": per_height,
                   "wavelengths": wavelengths})
         print(name, json.dumps({k: r.get(k) for k in (
@@ -252,8 +260,9 @@ def main(argv=None) -> int:
     if args.reanalyse:
         run_dir = Path(args.reanalyse)
         fig = wave_train_figures_of_run(run_dir)
-        fig["linear_theory"] = linear_theory(load_case(run_dir / "case.toml"),
-                                             _gauge_x(run_dir))
+        saved = load_case(run_dir / "case.toml")
+        fig["linear_theory"] = linear_theory(saved, _gauge_x(run_dir))
+        fig["nls_theory"] = nls_theory(saved, _gauge_x(run_dir))
         print(json.dumps({k: fig.get(k) for k in FIGURES if k in fig}, indent=1))
         if args.name:
             path = ROOT / "validation" / "results" / "wave_trains.json"
@@ -283,6 +292,7 @@ def main(argv=None) -> int:
         s = Simulation(case, out / name).run()
         r = {k: s.get(k) for k in KEYS}
         r["linear_theory"] = linear_theory(case, _gauge_x(out / name))
+        r["nls_theory"] = nls_theory(case, _gauge_x(out / name))
         r["overrides"] = args.overrides
         print(name, json.dumps({k: r[k] for k in ("generated_height_over_target",
                                                    "height_far_over_near",

@@ -745,6 +745,36 @@ def linear_theory_figures(case: Case, gauge_x, dt: float | None = None) -> dict:
     return wave_train_figures(case, t, eta.T, xs)
 
 
+def nls_theory_figures(case: Case, gauge_x, dt: float | None = None) -> dict:
+    """:func:`wave_train_figures` of the weakly nonlinear (deep-water NLS) envelope of the
+    case's regular train, entering at the target height with the case's half-cosine ramp
+    (``waves.envelope``): how far the front's overshoot and the Benjamin–Feir modulation go
+    in theory. Meant for kd ≳ 2; None for irregular waves."""
+    from .waves.envelope import envelope_coefficients, nls_envelope
+
+    wm = case.wavemaker
+    if wm.motion != "regular":
+        return None
+    d, g, T, end = case.initial.depth, case.fluid.gravity, wm.period, case.time.end
+    xs = np.asarray(gauge_x, float)
+    c = envelope_coefficients(T, d, g)
+    dt = dt or case.output.interval
+    span = end + 2 * wm.ramp + float(xs.max(initial=0.0)) * c["inverse_group_velocity"]
+    tau = np.arange(-0.25 * span, 1.5 * span, dt)
+    r = np.clip(tau / wm.ramp, 0.0, 1.0) if wm.ramp > 0 else (tau >= 0).astype(float)
+    down = np.clip((span - tau) / max(wm.ramp, T), 0.0, 1.0)     # back to rest after the run
+    a = 0.5 * wm.height * 0.5 * (1 - np.cos(np.pi * r)) * 0.5 * (1 - np.cos(np.pi * down))
+    order = np.argsort(xs)
+    A, t_lab = nls_envelope(a, tau, xs[order], T, d, g)
+    t = np.arange(0.0, end + 0.5 * dt, dt)
+    w0 = 2 * math.pi / T
+    eta = np.empty((t.size, xs.size))
+    for i, j in enumerate(order):
+        Aj = np.interp(t, t_lab[i], A[i].real) + 1j * np.interp(t, t_lab[i], A[i].imag)
+        eta[:, j] = np.real(Aj * np.exp(1j * (c["k0"] * xs[j] - w0 * t)))
+    return wave_train_figures(case, t, eta, xs)
+
+
 def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> dict:
     """Regular waves: mean zero-crossing height at each gauge once the wave train has arrived
     (t > ramp + x/c_g + 2T), over the target; the generated height at the first gauge at least
