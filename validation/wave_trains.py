@@ -177,7 +177,7 @@ def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
         r = {k: s.get(k) for k in DECAY_KEYS}
         far, near = r.get("incident_height_at_array"), r.get("incident_height_near_array")
         if far and near:
-            n = wavelengths - 0.175     # between the arrays' middles, in wavelengths
+            n = wavelengths - 0.25      # between the arrays' middles, in wavelengths
             r["incident_decay_per_wavelength"] = 1.0 - (far / near) ** (1.0 / n)
         r["linear_theory"] = linear_theory(case, _gauge_x(out / name))
         r["nls_theory"] = nls_theory(case, _gauge_x(out / name))

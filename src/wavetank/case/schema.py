@@ -149,8 +149,8 @@ class Particles(_Table):
                                        "to shifted particles), so the shift does not advect "
                                        "the flow's momentum. Measured on kd = 2.5 "
                                        "(validation/wave_trains.py --decay, tangential + "
-                                       "volume correction): the settled train decays 1.47% "
-                                       "per wavelength with it, 1.25% without; with the free "
+                                       "volume correction): the settled train decays 1.50% "
+                                       "per wavelength with it, 1.27% without; with the free "
                                        "shift the train still grows (1.43–1.64 H five "
                                        "wavelengths out), so it is off")
 

@@ -76,7 +76,7 @@ shifted particles, Xu et al. 2009). It is not what feeds the deep waves: with th
 the kd = 2.5 train still grows (1.10–1.24 H one wavelength out, 1.43–1.64 H five out, wave
 by wave until the run was stopped at 16.5 s, in the sweep's flume lengthened,
 ``wave_trains.py --decay``), and with the tangential shift and the volume
-correction the settled train decays 1.47% per wavelength with it against 1.25% without. So it
+correction the settled train decays 1.50% per wavelength with it against 1.27% without. So it
 is off by default.
 
 The matrix is the pressure matrix with ρ = 1 and Δt = 1: it is factorised once, and again
