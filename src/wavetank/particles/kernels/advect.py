@@ -60,17 +60,23 @@ def advect_rk3_shifted(pos, cell, imap, nbr, tri, nodes, cu, vu, dt, su, sv, is_
     one more interpolation in the first stage's cell instead of a pass of its own."""
     n = pos.shape[0]
     for p in prange(n):
-        x = pos[p, 0]
-        y = pos[p, 1]
-        c, s, t = walk(x, y, cell[p], imap, nbr, MAX_STEPS)
-        xq, yq = x, y
-        if s != FOUND:
-            xq, yq = clamp_into(imap, tri, nodes, c, x, y)
-        l0, l1, l2 = barycentric(imap, c, xq, yq)
-        k1x, k1y = interpolate(c, l0, l1, l2, tri, cu, vu)
-        dx, dy = interpolate(c, l0, l1, l2, tri, su, sv)
-        xn, yn, c3 = _rk3(x, y, k1x, k1y, c, imap, nbr, tri, nodes, cu, vu, dt)
+        xn, yn, c3, dx, dy = _rk3_and_shift(pos[p, 0], pos[p, 1], cell[p], imap, nbr, tri,
+                                            nodes, cu, vu, dt, su, sv)
         _land(p, xn + dx, yn + dy, c3, pos, cell, imap, nbr, tri, nodes, is_open, status)
+
+
+@inline
+def _rk3_and_shift(x, y, c0, imap, nbr, tri, nodes, cu, vu, dt, su, sv):
+    """RK3(x) (in the third stage's cell) and the shift δ(x) read in the start point's cell."""
+    c, s, t = walk(x, y, c0, imap, nbr, MAX_STEPS)
+    xq, yq = x, y
+    if s != FOUND:
+        xq, yq = clamp_into(imap, tri, nodes, c, x, y)
+    l0, l1, l2 = barycentric(imap, c, xq, yq)
+    k1x, k1y = interpolate(c, l0, l1, l2, tri, cu, vu)
+    dx, dy = interpolate(c, l0, l1, l2, tri, su, sv)
+    xn, yn, c3 = _rk3(x, y, k1x, k1y, c, imap, nbr, tri, nodes, cu, vu, dt)
+    return xn, yn, c3, dx, dy
 
 
 @jit_parallel
@@ -84,16 +90,8 @@ def advect_rk3_shifted_carry(pos, vel, cell, imap, nbr, tri, nodes, cu, vu, dt, 
     an open boundary (status 1) are not corrected."""
     n = pos.shape[0]
     for p in prange(n):
-        x = pos[p, 0]
-        y = pos[p, 1]
-        c, s, t = walk(x, y, cell[p], imap, nbr, MAX_STEPS)
-        xq, yq = x, y
-        if s != FOUND:
-            xq, yq = clamp_into(imap, tri, nodes, c, x, y)
-        l0, l1, l2 = barycentric(imap, c, xq, yq)
-        k1x, k1y = interpolate(c, l0, l1, l2, tri, cu, vu)
-        dx, dy = interpolate(c, l0, l1, l2, tri, su, sv)
-        xn, yn, c3 = _rk3(x, y, k1x, k1y, c, imap, nbr, tri, nodes, cu, vu, dt)
+        xn, yn, c3, dx, dy = _rk3_and_shift(pos[p, 0], pos[p, 1], cell[p], imap, nbr, tri,
+                                            nodes, cu, vu, dt, su, sv)
         ux0, uy0, cn = _velocity(xn, yn, c3, imap, nbr, tri, nodes, cu, vu)
         _land(p, xn + dx, yn + dy, cn, pos, cell, imap, nbr, tri, nodes, is_open, status)
         if status[p] != 1:
