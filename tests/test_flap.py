@@ -178,7 +178,7 @@ def test_reduced_regular_waves_have_the_linear_theory_height(kind, tmp_path):
     assert s["status"] == "completed"
     assert s["height_at_gauges"]["x3.14"] == pytest.approx(1.0, abs=0.06)
     # the figures re-measured from the run's saved case and gauge records are the run's own
-    from wavetank.simulation import wave_train_figures_of_run
+    from wavetank.diagnostics.wave_trains import wave_train_figures_of_run
     again = wave_train_figures_of_run(tmp_path / kind)
     assert again["height_at_gauges"] == pytest.approx(s["height_at_gauges"], rel=1e-6)
     assert again["first_harmonic_height_at_gauges"] == pytest.approx(

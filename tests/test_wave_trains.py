@@ -197,7 +197,7 @@ def test_wave_train_figures_split_the_reflected_wave_at_both_arrays():
     gauge reads where a reflected wave is present). The settled window is whole periods from
     ramp + x_far / c_g + SETTLE_PERIODS T. The records are steady from t = 0, so the two
     windows read the same waves."""
-    from wavetank.simulation import SETTLE_PERIODS, wave_train_figures
+    from wavetank.diagnostics.wave_trains import SETTLE_PERIODS, wave_train_figures
     from wavetank.waves.linear import group_velocity
 
     case, near, far = _two_array_case(80.0)
@@ -234,7 +234,7 @@ def test_wave_train_figures_split_the_reflected_wave_at_both_arrays():
 def test_wave_train_figures_need_a_settled_window():
     """A run that ends before the front has settled at the far gauges has no settled figures
     (and the arrays fall back to the window after ramp + x / c_g + 2T)."""
-    from wavetank.simulation import wave_train_figures
+    from wavetank.diagnostics.wave_trains import wave_train_figures
 
     case, near, far = _two_array_case(30.0)
     xs = np.array(case.gauges.x)

@@ -33,8 +33,8 @@ from pathlib import Path
 
 from wavetank import Simulation, load_case
 from wavetank.output.files import atomic_write_json
-from wavetank.simulation import (linear_theory_figures, nls_theory_figures,
-                                 wave_train_figures_of_run)
+from wavetank.diagnostics.wave_trains import (SETTLE_PERIODS, linear_theory_figures,
+                                              nls_theory_figures, wave_train_figures_of_run)
 from wavetank.waves.linear import group_velocity, period_of
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -135,8 +135,6 @@ def decay_case(kd: float, per_height: float = 4.0, wavelengths: float = 5.0,
     wavelength, a far array ending ``wavelengths`` + 1 out (at 0.75 of a wavelength before
     the 1.5-wavelength damping zone), run until 8 periods past the settled window's start
     (ramp + x_far / c_g + 8 T; ``wave_train_figures``)."""
-    from wavetank.simulation import SETTLE_PERIODS
-
     k = kd / depth
     T = period_of(k, depth, g)
     lam = 2 * math.pi / k
