@@ -267,7 +267,7 @@ def main(argv=None) -> int:
             report = json.loads(path.read_text())
             entry = report.setdefault(args.name, {})
             entry.update({k: fig.get(k) for k in FIGURES})
-            entry["reanalysed_from"] = str(args.reanalyse)
+            entry["reanalysed"] = True       # figures recomputed from the run's records
             atomic_write_json(path, report)
         return 0
     out = Path(args.out)

@@ -71,13 +71,16 @@ def nls_theory_figures(case: Case, gauge_x, dt: float | None = None) -> dict:
     """:func:`wave_train_figures` of the weakly nonlinear (deep-water NLS) envelope of the
     case's regular train, entering at the target height with the case's half-cosine ramp
     (``waves.envelope``): how far the front's overshoot and the Benjamin–Feir modulation go
-    in theory. Meant for kd ≳ 2; None for irregular waves."""
+    in theory. None for irregular waves and below kd = 2, where the deep-water envelope
+    equation does not hold (below kd = 1.36 a train is not even Benjamin–Feir unstable)."""
     wm = case.wavemaker
     if wm.motion != "regular":
         return None
     d, g, T, end = case.initial.depth, case.fluid.gravity, wm.period, case.time.end
     xs = np.asarray(gauge_x, float)
     c = envelope_coefficients(T, d, g)
+    if c["k0"] * d < 2.0:
+        return None
     dt = dt or case.output.interval
     span = end + 2 * wm.ramp + float(xs.max(initial=0.0)) * c["inverse_group_velocity"]
     tau = np.arange(-0.25 * span, 1.5 * span, dt)
