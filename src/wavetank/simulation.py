@@ -593,9 +593,16 @@ class Simulation:
         case, wm = self.case, self.case.wavemaker
         if m["height_at_gauges"]:
             xs = [float(k[1:]) for k in m["height_at_gauges"]]
+            settled = None
+            if m.get("height_at_gauges_settled"):
+                w = m["settled_window"]
+                settled = ([float(k[1:]) for k in m["height_at_gauges_settled"]],
+                           list(m["height_at_gauges_settled"].values()),
+                           f"settled window {w[0]:.1f}–{w[1]:.1f} s")
             plot_height_along_flume(xs, list(m["height_at_gauges"].values()),
                                     self.out / "height_along_flume.png", m["wavelength"],
-                                    title=f"{case.run.name}: wave height along the flume")
+                                    title=f"{case.run.name}: wave height along the flume",
+                                    settled=settled)
         if wm.motion == "irregular":
             t, _, eta = diag.arrays()
             T = wm.tp

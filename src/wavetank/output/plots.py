@@ -80,13 +80,18 @@ def plot_energy(t, kinetic, potential, path: str | os.PathLike, title: str = "")
 
 
 def plot_height_along_flume(x, ratio, path: str | os.PathLike, wavelength: float | None = None,
-                            title: str = "") -> Path:
-    """H(x)/H_target at the gauges (regular waves) or Hs(x)/Hs_target (irregular)."""
+                            title: str = "", settled: tuple | None = None) -> Path:
+    """H(x)/H_target at the gauges (regular waves) or Hs(x)/Hs_target (irregular); with
+    ``settled`` = (x, ratio, label), the heights over the settled window beside them."""
     fig = Figure(figsize=(7, 3.5))
     ax = fig.add_subplot()
     x = np.asarray(x, float)
     xs = x / wavelength if wavelength else x
-    ax.plot(xs, ratio, "o-")
+    ax.plot(xs, ratio, "o-", label="from the train's arrival")
+    if settled is not None:
+        x2 = np.asarray(settled[0], float)
+        ax.plot(x2 / wavelength if wavelength else x2, settled[1], "s--", label=settled[2])
+        ax.legend(fontsize=8)
     ax.axhline(1.0, color="k", lw=0.8, ls="--")
     ax.axhspan(0.97, 1.03, color="0.9")
     ax.set_xlabel("distance from the paddle (wavelengths)" if wavelength else "x (m)")
