@@ -166,7 +166,7 @@ DECAY_KEYS = ["kd", "settled_window", "height_at_gauges_settled",
 def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
           wavelengths: float) -> dict:
     """Run :func:`decay_case` for each kd; store the settled figures (and linear theory's)."""
-    report = json.loads(path.read_text()) if path.exists() else {}
+    report = {}
     for kd in kds:
         case = load_case(ROOT / "cases" / "regular_intermediate.toml",
                          decay_case(kd, per_height, wavelengths) + list(overrides))
@@ -192,7 +192,7 @@ def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
 def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None = None,
           per_height: float = 4.0) -> dict:
     path = path or ROOT / "validation" / "results" / "wave_trains_sweep.json"
-    report = json.loads(path.read_text()) if path.exists() else {}
+    report = {}
     for paddle in paddles:
         for kd in kds:
             case = load_case(ROOT / "cases" / "regular_intermediate.toml",
