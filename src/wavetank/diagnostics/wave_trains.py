@@ -28,8 +28,8 @@ from . import wave_analysis as wa
 # Periods after the wave group's arrival (ramp + x / c_g) before a gauge's record counts as
 # settled: the front of a ramped train overshoots. In theory little: regular_deep's linear
 # records overshoot under 2.3% at 10 wavelengths 2 periods on, the NLS envelope's 1.07–1.13 H
-# there (within 1% 2 periods later). The simulated front reads 1.3–1.4 H at 10–11 wavelengths,
-# 1.10 H 4.9 periods past the arrival and 1.03 H 6.9 periods past it (at 12.5 m).
+# there (within 2% four to six periods after that peak). The simulated front reads 1.3–1.4 H
+# at 10–11 wavelengths, 1.10 H 4.9 periods past the arrival and 1.03 H 6.9 past it (12.5 m).
 SETTLE_PERIODS = 8
 
 
