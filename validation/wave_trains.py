@@ -33,8 +33,9 @@ from pathlib import Path
 
 from wavetank import Simulation, load_case
 from wavetank.output.files import atomic_write_json
-from wavetank.diagnostics.wave_trains import (SETTLE_PERIODS, linear_theory_figures,
-                                              nls_theory_figures, wave_train_figures_of_run)
+from wavetank.diagnostics.wave_trains import (SETTLE_PERIODS, gauge_positions,
+                                              linear_theory_figures, nls_theory_figures,
+                                              wave_train_figures_of_run)
 from wavetank.waves.linear import group_velocity, period_of
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -177,8 +178,8 @@ def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
         if far and near:
             n = wavelengths - 0.25      # between the arrays' middles, in wavelengths
             r["incident_decay_per_wavelength"] = 1.0 - (far / near) ** (1.0 / n)
-        r["linear_theory"] = linear_theory(case, _gauge_x(out / name))
-        r["nls_theory"] = nls_theory(case, _gauge_x(out / name))
+        r["linear_theory"] = linear_theory(case, gauge_positions(out / name))
+        r["nls_theory"] = nls_theory(case, gauge_positions(out / name))
         r.update({"overrides": list(overrides), "particles_per_height": per_height,
                   "wavelengths": wavelengths})
         print(name, json.dumps({k: r.get(k) for k in (
@@ -229,11 +230,6 @@ def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None =
     return report
 
 
-def _gauge_x(run_dir: Path) -> list[float]:
-    from wavetank.output.timeseries import read_csv_header
-    return [float(v) for v in read_csv_header(run_dir / "gauges.csv")["gauge_x_m"].split()]
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sweep", action="store_true", help="generated height for kd 0.5 to 3")
@@ -259,8 +255,8 @@ def main(argv=None) -> int:
         run_dir = Path(args.reanalyse)
         fig = wave_train_figures_of_run(run_dir)
         saved = load_case(run_dir / "case.toml")
-        fig["linear_theory"] = linear_theory(saved, _gauge_x(run_dir))
-        fig["nls_theory"] = nls_theory(saved, _gauge_x(run_dir))
+        fig["linear_theory"] = linear_theory(saved, gauge_positions(run_dir))
+        fig["nls_theory"] = nls_theory(saved, gauge_positions(run_dir))
         print(json.dumps({k: fig.get(k) for k in FIGURES if k in fig}, indent=1))
         if args.name:
             path = ROOT / "validation" / "results" / "wave_trains.json"
@@ -289,8 +285,8 @@ def main(argv=None) -> int:
                          ["output.progress=false"] + args.overrides)
         s = Simulation(case, out / name).run()
         r = {k: s.get(k) for k in KEYS}
-        r["linear_theory"] = linear_theory(case, _gauge_x(out / name))
-        r["nls_theory"] = nls_theory(case, _gauge_x(out / name))
+        r["linear_theory"] = linear_theory(case, gauge_positions(out / name))
+        r["nls_theory"] = nls_theory(case, gauge_positions(out / name))
         r["overrides"] = args.overrides
         print(name, json.dumps({k: r[k] for k in ("generated_height_over_target",
                                                    "height_far_over_near",

@@ -33,6 +33,12 @@ from . import wave_analysis as wa
 SETTLE_PERIODS = 8
 
 
+def gauge_positions(run_dir: str | Path) -> list[float]:
+    """The gauges' x (m) from the header of a run's gauges.csv."""
+    return [float(v) for v in
+            read_csv_header(Path(run_dir) / "gauges.csv")["gauge_x_m"].split()]
+
+
 def wave_train_figures_of_run(run_dir: str | Path) -> dict:
     """:func:`wave_train_figures` of a finished (or stopped) run, from its saved ``case.toml``
     and ``gauges.csv``: re-measure a run without running it again."""
@@ -42,7 +48,7 @@ def wave_train_figures_of_run(run_dir: str | Path) -> dict:
         raise ValueError(f"{run_dir}: not a wave-train run (wavemaker.motion must be "
                          "'regular' or 'irregular')")
     cols, data = read_csv_series(run_dir / "gauges.csv")
-    xs = [float(v) for v in read_csv_header(run_dir / "gauges.csv")["gauge_x_m"].split()]
+    xs = gauge_positions(run_dir)
     if len(xs) != len(cols) - 1:
         raise ValueError(f"{run_dir / 'gauges.csv'}: {len(xs)} gauge positions in the header "
                          f"for {len(cols) - 1} columns")
