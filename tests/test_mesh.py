@@ -180,3 +180,47 @@ def test_moved_does_not_alias_the_callers_array():
     m.moved(buf)
     buf[4] = (2.5, 0.5)                 # the caller reuses its buffer for the next motion
     assert np.all(m.signed_areas() > 0), "the mesh is inverted without any MeshError"
+
+
+# ---- a structured mesh refined about the still-water line ---------------------------------
+def test_graded_rows_put_the_still_water_line_on_a_row_of_fine_rows():
+    from wavetank.mesh.structured import graded_rows
+
+    ys = graded_rows(0.7, 28, 0.5, 0.0125, 0.045)       # band rounded up to 4 rows = 0.05 m
+    h = np.diff(ys)
+    assert ys[0] == 0.0 and abs(ys[-1] - 0.7) < 1e-15 and np.all(h > 0)
+    assert np.min(np.abs(ys - 0.5)) < 1e-12                       # the line is a row of nodes
+    fine = np.abs(h - 0.0125) < 1e-12
+    centres = 0.5 * (ys[1:] + ys[:-1])
+    assert fine.sum() == 8 and np.all(np.abs(centres[fine] - 0.5) < 0.05)
+    np.testing.assert_allclose(h[~fine], 0.025, rtol=1e-12)      # 0.45 / 18, 0.15 / 6
+    m = rectangle_mesh(2.0, 0.7, 10, 28, ys=ys)
+    assert m.triangles.shape[0] == 2 * 10 * 32
+    np.testing.assert_allclose(m.areas.sum(), 2.0 * 0.7, rtol=1e-12)
+    assert np.all(m.areas > 0)
+
+
+def test_graded_rows_refuse_a_band_that_reaches_the_top():
+    from wavetank.mesh.structured import graded_rows
+
+    with pytest.raises(MeshError, match="use a smaller mesh.surface_band"):
+        graded_rows(0.7, 28, 0.5, 0.0125, 0.2)
+
+
+def test_a_case_builds_the_graded_mesh_and_checks_its_keys():
+    from wavetank.build import build_mesh
+    from wavetank.case import CaseError, load_case
+    from pathlib import Path
+
+    path = Path(__file__).parents[1] / "cases" / "regular_deep.toml"
+    c = load_case(path, ["mesh.size_surface=0.0125", "mesh.surface_band=0.05"])
+    ys = np.unique(build_mesh(c).nodes[:, 1])
+    assert ys.size - 1 == 32 and np.min(np.abs(ys - c.initial.depth)) < 1e-12
+    with pytest.raises(CaseError, match="mesh.size_surface = 0.03 is coarser than the rows"):
+        load_case(path, ["mesh.size_surface=0.03"])
+    with pytest.raises(CaseError, match="mesh.surface_band = 0.05 needs mesh.size_surface"):
+        load_case(path, ["mesh.surface_band=0.05"])
+    with pytest.raises(CaseError, match="mesh.size = 0.03 is only used with mesh.kind = 'gmsh'"):
+        load_case(path, ["mesh.size=0.03"])
+    with pytest.raises(CaseError, match="particles.spacing = 0.0075 is coarser"):
+        load_case(path, ["mesh.size_surface=0.005"])

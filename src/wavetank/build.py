@@ -21,7 +21,15 @@ def bed_profile(case: Case):
 def build_mesh(case: Case):
     m = case.mesh
     if m.kind == "structured":
-        return rectangle_mesh(case.domain.length, case.domain.height, m.nx, m.ny, m.diagonal)
+        ys = None
+        if m.size_surface is not None:
+            from .mesh.structured import graded_rows
+
+            ys = graded_rows(case.domain.height, m.ny, case.initial.depth, m.size_surface,
+                             m.surface_band if m.surface_band is not None
+                             else 0.25 * case.domain.height)
+        return rectangle_mesh(case.domain.length, case.domain.height, m.nx, m.ny, m.diagonal,
+                              ys=ys)
     if m.kind == "gmsh":
         return _gmsh_mesh(case)
     from .mesh import MeshError, read_mesh

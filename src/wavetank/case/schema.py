@@ -34,6 +34,9 @@ class Mesh(_Table):
     ``gmsh``: an unstructured, boundary-fitted triangle mesh of the domain above the bed built
     by gmsh (``wavetank.mesh.gmsh_mesh``) with cells of edge ``size``, optionally ``size_surface``
     within ``surface_band`` of the still-water line.
+    A ``structured`` mesh with ``size_surface`` has rows of that height within ``surface_band``
+    of the still-water line (the line on a row of nodes, the band rounded up to whole rows) and
+    rows of about domain.height / ny below and above (``wavetank.mesh.structured.graded_rows``).
     """
 
     kind: Literal["structured", "file", "gmsh"] = "structured"
@@ -43,21 +46,26 @@ class Mesh(_Table):
     file: str | None = Field(None, min_length=1, description="mesh file for kind = 'file'")
     size: float | None = Field(None, gt=0, description="gmsh: target cell size, the "
                                "triangles' edge length (m)")
-    size_surface: float | None = Field(None, gt=0, description="gmsh: cell size near the "
-                                       "still-water line (m); default: mesh.size")
-    surface_band: float | None = Field(None, gt=0, description="gmsh: half-height (m) of the "
-                                       "band about the still-water line meshed at "
-                                       "size_surface (the size grades back to mesh.size over "
-                                       "another band); default 0.25 × domain.height")
+    size_surface: float | None = Field(None, gt=0, description="cell size near the "
+                                       "still-water line (m); gmsh: the triangles' edge "
+                                       "(default mesh.size), structured: the rows' height")
+    surface_band: float | None = Field(None, gt=0, description="half-height (m) of the band "
+                                       "about the still-water line meshed at size_surface "
+                                       "(gmsh grades back to mesh.size over another band); "
+                                       "default 0.25 × domain.height")
 
     @model_validator(mode="after")
     def _needs(self) -> "Mesh":
         gmsh_keys = [k for k in ("size", "size_surface", "surface_band")
                      if getattr(self, k) is not None]
-        if self.kind != "gmsh" and gmsh_keys:
+        if self.kind != "gmsh" and "size" in gmsh_keys:
+            raise ValueError(f"mesh.size = {self.size!r} is only used with mesh.kind = 'gmsh' "
+                             "(a structured mesh takes mesh.nx and mesh.ny); set mesh.kind = "
+                             "\"gmsh\" or remove mesh.size")
+        if self.kind == "file" and gmsh_keys:
             k = gmsh_keys[0]
-            raise ValueError(f"mesh.{k} = {getattr(self, k)!r} is only used with mesh.kind = "
-                             f"'gmsh'; set mesh.kind = \"gmsh\" or remove mesh.{k}")
+            raise ValueError(f"mesh.{k} = {getattr(self, k)!r} does not apply to mesh.kind = "
+                             "'file' (the file sets the cells); remove it")
         if self.kind == "gmsh":
             if self.size is None:
                 raise ValueError("missing required key 'mesh.size': mesh.kind = 'gmsh' needs "
@@ -83,6 +91,10 @@ class Mesh(_Table):
             if self.file is not None:
                 raise ValueError(f"mesh.file = {self.file!r} is only read with mesh.kind = "
                                  "'file'; set mesh.kind = \"file\" or remove mesh.file")
+            if self.surface_band is not None and self.size_surface is None:
+                raise ValueError(f"mesh.surface_band = {self.surface_band} needs "
+                                 "mesh.size_surface (the rows' height in the band); add it or "
+                                 "remove mesh.surface_band")
         else:
             if self.file is None:
                 raise ValueError("missing required key 'mesh.file': mesh.kind = 'file' needs "
@@ -587,6 +599,13 @@ class Case(_Table):
                              f"{bottom_of_surface:g} m reaches the bed; use amplitude < depth")
         if self.mesh.kind == "structured":     # a mesh file is checked once read (build_mesh)
             dx, dy = L / self.mesh.nx, H / self.mesh.ny
+            if self.mesh.size_surface is not None:
+                if self.mesh.size_surface > dy:
+                    raise ValueError(f"mesh.size_surface = {self.mesh.size_surface} is coarser "
+                                     f"than the rows elsewhere (domain.height / mesh.ny = "
+                                     f"{dy:g} m); the band at the surface is meant to be finer: "
+                                     f"use size_surface ≤ {dy:g} or a smaller mesh.ny")
+                dy = self.mesh.size_surface
             if self.particles.spacing > min(dx, dy):
                 raise ValueError(f"particles.spacing = {self.particles.spacing} is coarser than "
                                  f"the cells ({dx:g} × {dy:g} m); use spacing ≤ {min(dx, dy):g} "
@@ -743,6 +762,8 @@ class Case(_Table):
     # ---- derived numbers -------------------------------------------------------------------
     @property
     def cell_size(self) -> tuple[float, float]:
+        """(dx, dy) of a structured mesh's cells; dy is the rows' height away from the surface
+        band when the mesh has one (mesh.size_surface gives the band's)."""
         if self.mesh.kind != "structured":
             raise ValueError("cell_size is defined for mesh.kind = 'structured' only")
         return self.domain.length / self.mesh.nx, self.domain.height / self.mesh.ny

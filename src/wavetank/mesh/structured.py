@@ -1,18 +1,52 @@
-"""The paper's regular mesh: nx × ny rectangles on [0, L] × [0, H], each split into two triangles."""
+"""The paper's regular mesh: nx × ny rectangles on [0, L] × [0, H], each split into two triangles.
+
+``graded_rows`` gives the rows' heights for a structured mesh refined about the still-water
+line: rows of height ``size_surface`` within ``surface_band`` of it (the line itself on a row of
+nodes), rows of about H / ny elsewhere."""
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
-from .triangle_mesh import TriangleMesh
+from .triangle_mesh import MeshError, TriangleMesh
 
 BOUNDARY_NAMES = ("bed", "right", "top", "left")
 
 
+def graded_rows(height: float, ny: int, level: float, size_surface: float,
+                band: float) -> np.ndarray:
+    """The y of every row of nodes, 0 … ``height``: ceil(band / size_surface) rows of height
+    ``size_surface`` on each side of y = ``level`` (so the band is rounded up to whole rows),
+    and below and above it rows of equal height, as close to ``height / ny`` as a whole number
+    of them allows (at least one). Raises MeshError when the band reaches the bed or the top."""
+    n_band = max(1, int(math.ceil(band / size_surface - 1e-9)))
+    lo, hi = level - n_band * size_surface, level + n_band * size_surface
+    if lo <= 1e-9 * height or hi >= height * (1.0 - 1e-9):
+        raise MeshError(f"the surface band of the structured mesh, {n_band} rows of "
+                        f"mesh.size_surface = {size_surface:g} m on each side of the still-water "
+                        f"line ({lo:g} to {hi:g} m), reaches the bed or the domain's top (0 to "
+                        f"{height:g} m); use a smaller mesh.surface_band")
+    coarse = height / ny
+    n_lo = max(1, int(round(lo / coarse)))
+    n_hi = max(1, int(round((height - hi) / coarse)))
+    return np.concatenate([np.linspace(0.0, lo, n_lo + 1)[:-1],
+                           np.linspace(lo, hi, 2 * n_band + 1)[:-1],
+                           np.linspace(hi, height, n_hi + 1)])
+
+
 def rectangle_mesh(length: float, height: float, nx: int, ny: int,
-                   diagonal: str = "right") -> TriangleMesh:
-    """Tags: ``bed`` (y = 0), ``right`` (x = L), ``top`` (y = H), ``left`` (x = 0)."""
+                   diagonal: str = "right", ys: np.ndarray | None = None) -> TriangleMesh:
+    """Tags: ``bed`` (y = 0), ``right`` (x = L), ``top`` (y = H), ``left`` (x = 0). ``ys``: the
+    rows of nodes (increasing, 0 … H; ``graded_rows``) instead of ny equal rows."""
     xs = np.linspace(0.0, length, nx + 1)
-    ys = np.linspace(0.0, height, ny + 1)
+    if ys is None:
+        ys = np.linspace(0.0, height, ny + 1)
+    else:
+        ys = np.asarray(ys, dtype=float)
+        if ys.ndim != 1 or ys.size < 2 or np.any(np.diff(ys) <= 0.0):
+            raise MeshError("the rows of a structured mesh must increase from the bed to the top")
+        ny = ys.size - 1
     X, Y = np.meshgrid(xs, ys, indexing="xy")          # node id = j * (nx+1) + i
     nodes = np.stack([X.ravel(), Y.ravel()], axis=1)
     i, j = np.meshgrid(np.arange(nx), np.arange(ny), indexing="xy")
