@@ -110,6 +110,55 @@ def test_incident_reflected_split_recovers_a_known_reflection(Kr):
     assert r["hs_incident"] == pytest.approx(0.04 * math.sqrt(2) * 2 / 2, rel=0.05)
 
 
+@pytest.mark.parametrize("k_ratio", [1.0, 1.03])
+def test_first_harmonic_split_is_exact_for_a_regular_wave_and_finds_its_wavenumber(k_ratio):
+    """η = a cos(ωt − kx) + K a cos(ωt + kx + φ) + a bound second harmonic + a set-down, with
+    k = k_ratio × linear theory's (a wave the model makes 3% slow): at the wave's frequency
+    the split returns K and 2a to round-off when it knows k; with three gauges it finds
+    k_ratio, and with linear theory's k the 3% slow wave reads as reflection."""
+    from wavetank.diagnostics.wave_analysis import incident_reflected_harmonic
+
+    d, T, a, K, phi = 0.5, 0.9032, 0.015, 0.04, 0.7
+    w = 2 * np.pi / T
+    k = k_ratio * wavenumber(w, d)
+    xs = np.array([1.0, 1.1, 1.25]) * 2 * np.pi / k
+    t = np.arange(0.0, 19 * T + 1e-9, 0.005)
+    eta = np.array([a * np.cos(w * t - k * x) + K * a * np.cos(w * t + k * x + phi)
+                    + 0.1 * a * np.cos(2 * (w * t - k * x)) - 1e-4 for x in xs])
+    r = incident_reflected_harmonic(t, eta, xs, T, d)
+    assert r["wavenumber_over_linear"] == pytest.approx(k_ratio, abs=1e-4)
+    assert r["reflection_coefficient_fitted_k"] == pytest.approx(K, abs=1e-4)
+    assert r["incident_height_fitted_k"] == pytest.approx(2 * a, rel=1e-4)
+    if k_ratio == 1.0:
+        assert r["reflection_coefficient"] == pytest.approx(K, abs=1e-9)
+        assert r["incident_height"] == pytest.approx(2 * a, rel=1e-9)
+    else:
+        assert abs(r["reflection_coefficient"] - K) > 0.005
+
+
+def test_first_harmonic_split_is_not_fooled_by_a_slow_modulation():
+    """An incident train only, its height swinging ±35% over 20 s and the swing travelling
+    at 0.3 c_g (not a linear group; the kind regular_deep's far gauges show): over a window
+    of 19 periods the band split (0.5–1.5 f) reads K_r 0.027, all of it the modulation's side
+    bands, the split at the wave's frequency 0.009 (measured)."""
+    from wavetank.diagnostics.wave_analysis import incident_reflected_harmonic
+    from wavetank.waves.linear import group_velocity
+
+    d, T, a = 0.5, 0.9032, 0.015
+    w = 2 * np.pi / T
+    k = wavenumber(w, d)
+    xs = np.array([1.0, 1.1, 1.25]) * 2 * np.pi / k
+    t = np.arange(0.0, 19 * T, 0.01)
+    cm = 0.3 * group_velocity(k, d)
+    eta = np.array([a * (1 + 0.35 * np.cos(2 * np.pi / 20.0 * (t - x / cm)))
+                    * np.cos(w * t - k * x) for x in xs])
+    band = incident_reflected(t, eta, xs, d, 9.81, 0.5 / T, 1.5 / T)["reflection_coefficient"]
+    harmonic = incident_reflected_harmonic(t, eta, xs, T, d)["reflection_coefficient"]
+    assert band > 0.02
+    assert harmonic < 0.012
+    assert harmonic < 0.4 * band
+
+
 def test_probes_read_the_hydrostatic_pressure_and_the_wall_force(tmp_path):
     """A tank at rest (interface on a mesh line): p(y) = ρ_w g (d − y) + ρ_a g (h_top − d)
     relative to the reference node at the top, and ∫ p dy on the far wall is the same
@@ -226,6 +275,13 @@ def test_wave_train_figures_split_the_reflected_wave_at_both_arrays():
         sum_height = 2 * math.sqrt(ax ** 2 + b ** 2 + 2 * ax * b * math.cos(2 * k * x + phi))
         assert r["first_harmonic_height_at_gauges_settled"][f"x{x:g}"] * 0.05 == \
             pytest.approx(sum_height, rel=2e-3)
+    # the split at the wave's own frequency reads the same steady waves
+    assert r["incident_first_harmonic_height_at_array"] == pytest.approx(2 * a_far, rel=2e-3)
+    assert r["incident_first_harmonic_far_over_near"] == pytest.approx(
+        np.exp(-mu * (np.mean(far) - np.mean(near))), rel=3e-3)
+    assert r["reflection_coefficient_first_harmonic_at_array"] == pytest.approx(b / a_far,
+                                                                                rel=0.03)
+    assert r["wavenumber_over_linear_near_array"] == pytest.approx(1.0, abs=2e-3)
     # the far array's window is the settled one, and the near array's the same
     assert r["array_window"] == r["array_window_near_array"]
     assert r["array_window"][0] == pytest.approx(t_s, abs=0.011)

@@ -51,10 +51,18 @@ KEYS = ["status", "kd", "wavelength", "target_height", "generated_height",
         "wall_seconds", "wavemaker", "settled_window", "height_at_gauges_settled",
         "first_harmonic_height_at_gauges_settled", "height_far_over_near_settled",
         "first_harmonic_far_over_near_settled", "incident_height_near_array",
-        "reflection_coefficient_near_array", "incident_far_over_near", "array_window"]
+        "reflection_coefficient_near_array", "incident_far_over_near", "array_window",
+        "reflection_coefficient_first_harmonic_at_array",
+        "reflection_coefficient_first_harmonic_near_array",
+        "incident_first_harmonic_height_at_array", "incident_first_harmonic_height_near_array",
+        "incident_first_harmonic_far_over_near", "wavenumber_over_linear_at_array",
+        "wavenumber_over_linear_near_array", "reflection_coefficient_fitted_k_at_array",
+        "reflection_coefficient_fitted_k_near_array"]
 LINEAR_KEYS = ["height_at_gauges", "height_far_over_near", "height_at_gauges_settled",
                "height_far_over_near_settled", "first_harmonic_far_over_near_settled",
-               "incident_far_over_near", "reflection_coefficient"]
+               "incident_far_over_near", "reflection_coefficient",
+               "incident_first_harmonic_far_over_near",
+               "reflection_coefficient_first_harmonic_at_array"]
 
 
 def linear_theory(case, gauge_x) -> dict:
@@ -161,7 +169,11 @@ DECAY_KEYS = ["kd", "settled_window", "height_at_gauges_settled",
               "first_harmonic_far_over_near_settled", "incident_height_near_array",
               "incident_height_at_array", "incident_far_over_near", "reflection_coefficient",
               "reflection_coefficient_near_array", "target_height", "surface_volume_drift",
-              "particles", "cells", "steps", "wall_seconds", "status"]
+              "particles", "cells", "steps", "wall_seconds", "status",
+              "reflection_coefficient_first_harmonic_at_array",
+              "reflection_coefficient_first_harmonic_near_array",
+              "incident_first_harmonic_far_over_near", "wavenumber_over_linear_at_array",
+              "wavenumber_over_linear_near_array"]
 
 
 def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
@@ -283,19 +295,19 @@ def main(argv=None) -> int:
     for name in args.cases:
         case = load_case(ROOT / "cases" / f"{name}.toml",
                          ["output.progress=false"] + args.overrides)
-        s = Simulation(case, out / name).run()
+        entry = name + (f"_{args.tag}" if args.tag else "")
+        s = Simulation(case, out / entry).run()
         r = {k: s.get(k) for k in KEYS}
-        r["linear_theory"] = linear_theory(case, gauge_positions(out / name))
-        r["nls_theory"] = nls_theory(case, gauge_positions(out / name))
+        r["linear_theory"] = linear_theory(case, gauge_positions(out / entry))
+        r["nls_theory"] = nls_theory(case, gauge_positions(out / entry))
         r["overrides"] = args.overrides
         print(name, json.dumps({k: r[k] for k in ("generated_height_over_target",
                                                    "height_far_over_near",
                                                    "reflection_coefficient", "wall_seconds")}),
               flush=True)
         for png in ("height_along_flume.png", "spectrum.png"):
-            if (out / name / png).exists():
-                shutil.copy(out / name / png, results / f"wave_trains_{name}_{png}")
-        entry = name + (f"_{args.tag}" if args.tag else "")
+            if (out / entry / png).exists():
+                shutil.copy(out / entry / png, results / f"wave_trains_{entry}_{png}")
         _store(report_path, entry, r)
         _store(out / "wave_trains.json", entry, r)
     return 0

@@ -16,10 +16,18 @@
   K_r = √(Σ|a_R|² / Σ|a_I|²) over the frequencies with energy. Frequencies where the gauge
   spacing is close to a multiple of half a wavelength (|sin kΔx| < 0.1 for two gauges) are
   left out: there the split is singular.
+* ``incident_reflected_harmonic(t, etas, xs, period, depth)``: the same split for a regular
+  wave at its own frequency only: each gauge's first-harmonic amplitude (least squares over
+  whole periods, with the mean and the second harmonic in the fit), then a_I and a_R. Slow
+  changes of the train (a front, a modulation) put energy beside the wave's frequency, where
+  the band split reads part of it as reflected; at the frequency itself they average out.
+  With three or more gauges ``fit_wavenumber`` also finds the k that fits the array best (the
+  wave the model makes may travel slower than linear theory's), and reports K_r with it.
 """
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from ..waves.linear import wavenumber
 
@@ -120,3 +128,58 @@ def incident_reflected(t, etas, xs, depth: float, g: float = 9.81,
             "hs_incident": float(4.0 * np.sqrt(0.5 * eI.sum())),
             "hs_reflected": float(4.0 * np.sqrt(0.5 * eR.sum())),
             "f": f[ok], "S_incident": 0.5 * eI / df, "S_reflected": 0.5 * eR / df}
+
+
+def first_harmonic_amplitudes(t, etas, period: float) -> np.ndarray | None:
+    """Complex first-harmonic amplitude A_g of η_g ≈ Re(A_g e^{iωt}) for each record, fitted
+    with the mean and the second harmonic over the whole periods ending at t[-1]; None under
+    one period."""
+    t, E = np.asarray(t, float), np.atleast_2d(np.asarray(etas, float))
+    n_per = int((t[-1] - t[0]) / period + 1e-9)
+    if n_per < 1:
+        return None
+    sel = t >= t[-1] - n_per * period - 1e-9
+    w = 2.0 * np.pi / period
+    ts = t[sel]
+    M = np.stack([np.ones_like(ts), np.cos(w * ts), np.sin(w * ts),
+                  np.cos(2 * w * ts), np.sin(2 * w * ts)], axis=1)
+    c, *_ = np.linalg.lstsq(M, E[:, sel].T, rcond=None)
+    return c[1] - 1j * c[2]
+
+
+def _split(A, xs, k):
+    G = np.stack([np.exp(-1j * k * xs), np.exp(1j * k * xs)], axis=1)
+    sol, *_ = np.linalg.lstsq(G, A, rcond=None)
+    resid = float(np.linalg.norm(G @ sol - A) / max(np.linalg.norm(A), 1e-300))
+    return sol, resid
+
+
+def incident_reflected_harmonic(t, etas, xs, period: float, depth: float, g: float = 9.81,
+                                fit_wavenumber: bool = True) -> dict | None:
+    """Incident and reflected first harmonics of a regular wave at an array (see the module
+    docstring). Returns {"reflection_coefficient", "incident_height" (2|a_I|),
+    "reflected_height", "residual" (|misfit| / |A|)} with linear theory's k, and with three or
+    more gauges and ``fit_wavenumber`` also "wavenumber_over_linear" (the best-fitting k over
+    linear theory's, searched in [0.8, 1.25]) and the same figures with it ("…_fitted_k");
+    None when the window is under one period."""
+    xs = np.asarray(xs, float)
+    if xs.size < 2 or np.atleast_2d(etas).shape[0] != xs.size:
+        raise ValueError("incident_reflected_harmonic needs at least two gauges and one x "
+                         "per record")
+    A = first_harmonic_amplitudes(t, etas, period)
+    if A is None:
+        return None
+    k0 = wavenumber(2.0 * np.pi / period, depth, g)
+    sol, resid = _split(A, xs, k0)
+    out = {"reflection_coefficient": float(abs(sol[1]) / abs(sol[0])),
+           "incident_height": float(2.0 * abs(sol[0])),
+           "reflected_height": float(2.0 * abs(sol[1])), "residual": resid}
+    if fit_wavenumber and xs.size >= 3:
+        best = minimize_scalar(lambda s: _split(A, xs, s * k0)[1], bounds=(0.8, 1.25),
+                               method="bounded", options={"xatol": 1e-5})
+        sol, resid = _split(A, xs, best.x * k0)
+        out.update({"wavenumber_over_linear": float(best.x),
+                    "reflection_coefficient_fitted_k": float(abs(sol[1]) / abs(sol[0])),
+                    "incident_height_fitted_k": float(2.0 * abs(sol[0])),
+                    "residual_fitted_k": resid})
+    return out

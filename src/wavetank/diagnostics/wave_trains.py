@@ -3,8 +3,9 @@
 * ``wave_train_figures(case, t, eta, gauge_x)``: heights at each gauge after the train has
   arrived, the same over one settled window common to all gauges, the generated height one
   wavelength out, the far-to-near ratios, the reflection coefficient and incident height from
-  ``gauges.array`` and ``gauges.near_array`` (Mansard–Funke least squares), the spectral Hs and
-  peak for irregular seas.
+  ``gauges.array`` and ``gauges.near_array`` (Mansard–Funke least squares over the band
+  0.5–1.5 f; for regular waves also at the wave's own frequency, ``…_first_harmonic…``, with
+  the array's best-fitting wavenumber), the spectral Hs and peak for irregular seas.
 * ``wave_train_figures_of_run(run_dir)``: the same from a run's saved case and gauges.csv.
 * ``linear_theory_figures`` / ``nls_theory_figures``: the same analysis of the records linear
   wavemaker theory (``waves.linear.linear_far_field``) and the deep-water NLS envelope
@@ -181,9 +182,31 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
         out[f"reflection_coefficient{suffix}"] = r["reflection_coefficient"]
         out["incident_height_at_array" if not suffix else f"incident_height{suffix}"] = h_i
         out[f"array_window{suffix}"] = [float(t[window][0]), float(t[window][-1])]
+        if wm.motion == "regular":
+            out.update(_first_harmonic_split(t[window], eta[window][:, cols].T, xs, T, d, g,
+                                             suffix or "_at_array"))
     if out.get("incident_height_near_array") and out.get("incident_height_at_array"):
         out["incident_far_over_near"] = (out["incident_height_at_array"]
                                          / out["incident_height_near_array"])
+    far, near = (out.get(f"incident_first_harmonic_height{s}") for s in ("_at_array",
+                                                                          "_near_array"))
+    if far and near:
+        out["incident_first_harmonic_far_over_near"] = far / near
+    return out
+
+
+def _first_harmonic_split(t, etas, xs, T: float, d: float, g: float, suffix: str) -> dict:
+    """The array's split at the wave's own frequency (``incident_reflected_harmonic``):
+    ``reflection_coefficient_first_harmonic…``, ``incident_first_harmonic_height…`` (m), and
+    with three gauges the best-fitting wavenumber over linear theory's and K_r with it."""
+    r = wa.incident_reflected_harmonic(t, etas, xs, T, d, g)
+    if r is None:
+        return {}
+    out = {f"reflection_coefficient_first_harmonic{suffix}": r["reflection_coefficient"],
+           f"incident_first_harmonic_height{suffix}": r["incident_height"]}
+    if "wavenumber_over_linear" in r:
+        out[f"wavenumber_over_linear{suffix}"] = r["wavenumber_over_linear"]
+        out[f"reflection_coefficient_fitted_k{suffix}"] = r["reflection_coefficient_fitted_k"]
     return out
 
 
