@@ -227,6 +227,12 @@ def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None =
                  "incident_height_over_target": (s["incident_height_at_array"] / s["target_height"]
                                                  if s.get("incident_height_at_array") else None),
                  "reflection_coefficient": s.get("reflection_coefficient"),
+                 "incident_first_harmonic_over_target": (
+                     s["incident_first_harmonic_height_at_array"] / s["target_height"]
+                     if s.get("incident_first_harmonic_height_at_array") else None),
+                 "reflection_coefficient_first_harmonic":
+                     s.get("reflection_coefficient_first_harmonic_at_array"),
+                 "wavenumber_over_linear": s.get("wavenumber_over_linear_at_array"),
                  "surface_volume_drift": s.get("surface_volume_drift"),
                  "height_to_stroke": s["wavemaker"]["height_to_stroke"],
                  "stroke": s["wavemaker"]["stroke"], "cells": s["cells"],
@@ -237,7 +243,8 @@ def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None =
             print(paddle, kd, json.dumps({k: r[k] for k in (
                 "height_over_target_1_wavelength", "height_over_target_2_wavelengths",
                 "first_harmonic_over_target_1_wavelength", "incident_height_over_target",
-                "reflection_coefficient", "wall_seconds")}), flush=True)
+                "reflection_coefficient", "incident_first_harmonic_over_target",
+                "reflection_coefficient_first_harmonic", "wall_seconds")}), flush=True)
             report = _store(path, name, r)
     return report
 
