@@ -53,6 +53,18 @@ def test_bad_case_file_exits_2_without_traceback(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+def test_analyse_refuses_a_folder_that_is_not_a_wave_train_run(tmp_path):
+    from wavetank.cli import main
+
+    assert main(["analyse", str(tmp_path)]) == 2                   # no case.toml there
+    (tmp_path / "case.toml").write_text(case_to_toml(load_case(None)))
+    (tmp_path / "gauges.csv").write_text("t,eta_x1\n0,0\n")
+    assert main(["analyse", str(tmp_path)]) == 2                   # no wavemaker
+    assert not (tmp_path / "wave_trains.json").exists()
+    r = wavetank("analyse", str(tmp_path / "nowhere"), cwd=tmp_path)
+    assert_clean_failure(r, "case.toml", "not found")
+
+
 def test_missing_case_file_exits_2(tmp_path):
     r = wavetank("run", str(tmp_path / "nope.toml"), cwd=tmp_path, module=True)
     assert_clean_failure(r, "nope.toml", "does not exist")

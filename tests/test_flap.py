@@ -183,6 +183,14 @@ def test_reduced_regular_waves_have_the_linear_theory_height(kind, tmp_path):
     assert again["height_at_gauges"] == pytest.approx(s["height_at_gauges"], rel=1e-6)
     assert again["first_harmonic_height_at_gauges"] == pytest.approx(
         s["first_harmonic_height_at_gauges"], rel=1e-6)
+    # and `wavetank analyse RUN_DIR` writes the same figures beside the run
+    import json
+
+    from wavetank.cli import main
+    assert main(["analyse", str(tmp_path / kind)]) == 0
+    written = json.loads((tmp_path / kind / "wave_trains.json").read_text())
+    assert written["height_at_gauges"] == pytest.approx(s["height_at_gauges"], rel=1e-6)
+    assert json.loads((tmp_path / kind / "summary.json").read_text())["status"] == "completed"
 
 
 def test_active_absorption_keeps_a_reflected_train_a_standing_wave(tmp_path):

@@ -1,4 +1,9 @@
-"""``wavetank run [CASE] [--out DIR] [--set key=value ...] [--restart DIR]``.
+"""``wavetank run [CASE] [--out DIR] [--set key=value ...] [--restart DIR]``,
+``wavetank show [CASE] [--set ...]`` and ``wavetank analyse RUN_DIR``.
+
+``analyse`` re-measures a finished or stopped wave-train run (regular or irregular paddle
+motion) from its ``case.toml`` and ``gauges.csv``, prints the main figures and writes all of
+them to ``RUN_DIR/wave_trains.json`` (``summary.json`` is left as the run wrote it).
 
 Bad input exits with status 2 and one message (no traceback); a run that blows up exits with
 status 1 after writing ``summary.json`` with ``"status": "failed"``.
@@ -26,11 +31,57 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("show", help="print the resolved case (defaults filled in) and exit")
     s.add_argument("case", nargs="?")
     s.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    a = sub.add_parser("analyse", help="re-measure a wave-train run's gauges (heights, "
+                       "reflection) into RUN_DIR/wave_trains.json")
+    a.add_argument("run_dir", metavar="RUN_DIR", help="a run's output folder")
     return p
+
+
+# the wave-train figures printed after a run and by ``analyse`` (all are in the JSON)
+WAVE_TRAIN_KEYS = ["generated_height_over_target", "generated_first_harmonic_over_target",
+                   "height_far_over_near", "height_far_over_near_settled",
+                   "incident_far_over_near", "incident_first_harmonic_far_over_near",
+                   "reflection_coefficient", "reflection_coefficient_first_harmonic_at_array",
+                   "reflection_coefficient_near_array",
+                   "reflection_coefficient_first_harmonic_near_array",
+                   "wavenumber_over_linear_at_array"]
+
+
+def _print_figures(d: dict, keys) -> None:
+    for k in keys:
+        if k in d and d[k] is not None:
+            v = d[k]
+            print(f"  {k:48s} {v:.6g}" if isinstance(v, float) else f"  {k:48s} {v}",
+                  file=sys.stderr)
+
+
+def _analyse(run_dir: str) -> int:
+    from .diagnostics.wave_trains import wave_train_figures_of_run
+    from .output.files import atomic_write_json
+
+    d = Path(run_dir)
+    for need in ("case.toml", "gauges.csv"):
+        if not (d / need).is_file():
+            print(f"wavetank: {d / need} not found: RUN_DIR must be a run's output folder "
+                  "(the --out of wavetank run)", file=sys.stderr)
+            return 2
+    try:
+        fig = wave_train_figures_of_run(d)
+    except ValueError as err:
+        print(f"wavetank: cannot analyse {d}: {err}", file=sys.stderr)
+        return 2
+    atomic_write_json(d / "wave_trains.json", fig)
+    print(f"wavetank: {d}: kd = {fig['kd']:.3g}, wavelength {fig['wavelength']:.4g} m, "
+          f"target height {fig['target_height']:.4g} m", file=sys.stderr)
+    _print_figures(fig, ["settled_window"] + WAVE_TRAIN_KEYS + ["height_at_gauges"])
+    print(f"  all figures: {d / 'wave_trains.json'}", file=sys.stderr)
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    if args.command == "analyse":
+        return _analyse(args.run_dir)
     from .case import CaseError, case_to_toml, load_case
     from .mesh import MeshError
 
@@ -98,12 +149,8 @@ def _run(case, args) -> int:
     keys = ["status", "steps", "wall_seconds", "period_theory", "period_measured",
             "energy_loss_after_4_periods", "amplitude_ratio_after_4_periods", "target_height",
             "crest_height_t8", "crest_position_t8", "crest_position_theory_t8",
-            "celerity_measured", "celerity_theory", "volume_drift"]
-    for k in keys:
-        if k in summary and summary[k] is not None:
-            v = summary[k]
-            print(f"  {k:34s} {v:.6g}" if isinstance(v, float) else f"  {k:34s} {v}",
-                  file=sys.stderr)
+            "celerity_measured", "celerity_theory", "volume_drift"] + WAVE_TRAIN_KEYS
+    _print_figures(summary, keys)
     if summary["status"] != "completed":
         print(f"wavetank: {summary['reason']}", file=sys.stderr)
         return 130
