@@ -37,6 +37,11 @@ class Mesh(_Table):
     A ``structured`` mesh with ``size_surface`` has rows of that height within ``surface_band``
     of the still-water line (the line on a row of nodes, the band rounded up to whole rows) and
     rows of about domain.height / ny below and above (``wavetank.mesh.structured.graded_rows``).
+    Keep the particle rows commensurate with the band's rows (size_surface a whole multiple of
+    particles.spacing): a still tank with 0.0125 m rows and 0.0075 m particles stirred to 28
+    times the kinetic energy of the uniform mesh in 4 s, with 0.00625 m it stayed as still.
+    Measured on regular waves (kd 2.5, 2.4 rows per wave height in the band) it did worse than
+    the uniform mesh either way (README, wave trains).
     """
 
     kind: Literal["structured", "file", "gmsh"] = "structured"
