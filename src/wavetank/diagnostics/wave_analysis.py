@@ -61,11 +61,7 @@ def harmonic_heights(t, eta, period: float, t_from: float, t_to: float) -> dict 
     sel = (t >= t_to - n_per * period) & (t <= t_to)
     if sel.sum() < 10:
         return None
-    w = 2.0 * np.pi / period
-    ts = t[sel]
-    A = np.stack([np.ones_like(ts), np.cos(w * ts), np.sin(w * ts),
-                  np.cos(2 * w * ts), np.sin(2 * w * ts)], axis=1)
-    c, *_ = np.linalg.lstsq(A, eta[sel], rcond=None)
+    c = _harmonic_fit(t[sel], eta[sel], period)
     return {"first": float(2.0 * np.hypot(c[1], c[2])),
             "second": float(2.0 * np.hypot(c[3], c[4])), "mean": float(c[0]),
             "periods": n_per}
@@ -139,12 +135,18 @@ def first_harmonic_amplitudes(t, etas, period: float) -> np.ndarray | None:
     if n_per < 1:
         return None
     sel = t >= t[-1] - n_per * period - 1e-9
+    c = _harmonic_fit(t[sel], E[:, sel].T, period)
+    return c[1] - 1j * c[2]
+
+
+def _harmonic_fit(ts, values, period: float) -> np.ndarray:
+    """Least-squares coefficients of 1, cos/sin ωt, cos/sin 2ωt (rows) for ``values`` (one
+    record, or one per column)."""
     w = 2.0 * np.pi / period
-    ts = t[sel]
     M = np.stack([np.ones_like(ts), np.cos(w * ts), np.sin(w * ts),
                   np.cos(2 * w * ts), np.sin(2 * w * ts)], axis=1)
-    c, *_ = np.linalg.lstsq(M, E[:, sel].T, rcond=None)
-    return c[1] - 1j * c[2]
+    c, *_ = np.linalg.lstsq(M, values, rcond=None)
+    return c
 
 
 def _split(A, xs, k):
