@@ -386,3 +386,24 @@ def test_nls_envelope_without_nonlinearity_is_linear_theory():
     late = starts > 25.0
     np.testing.assert_allclose(env_nls[late], env_lin[late], atol=0.005 * H)
     np.testing.assert_allclose(env_nls, env_lin, atol=0.02 * H)
+
+
+def test_irregular_split_over_one_repeat_period_reads_no_reflection_from_linear_theory():
+    """irregular_jonswap's paddle through an ideal linear flume (incident waves only): where
+    the record holds one repeat period of the paddle signal (60 s) after the peak's groups
+    reach the array, the split takes exactly that period and reads K_r 0.0005 (measured; the
+    components slower than the band's top reach the array by 40 s); a 70 s record cannot hold
+    one and the split over 19.6–70 s reads 0.055, from the bins' leakage alone."""
+    from wavetank.diagnostics.wave_trains import linear_theory_figures
+
+    xs = [3.08, 15.0, 15.4, 16.0]
+    long = linear_theory_figures(load_case(ROOT / "cases" / "irregular_jonswap.toml",
+                                           ["time.end=100"]), xs)
+    assert long["array_window_is_repeat_period"]
+    assert long["array_window"][0] == pytest.approx(40.0, abs=0.03)
+    assert long["reflection_coefficient"] < 0.002
+    assert long["reflection_coefficient_peak_band"] < 0.001
+    short = linear_theory_figures(load_case(ROOT / "cases" / "irregular_jonswap.toml",
+                                            ["time.end=70"]), xs)
+    assert not short["array_window_is_repeat_period"]
+    assert short["reflection_coefficient"] > 0.03

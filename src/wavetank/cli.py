@@ -41,7 +41,8 @@ def _parser() -> argparse.ArgumentParser:
 WAVE_TRAIN_KEYS = ["generated_height_over_target", "generated_first_harmonic_over_target",
                    "height_far_over_near", "height_far_over_near_settled",
                    "incident_far_over_near", "incident_first_harmonic_far_over_near",
-                   "reflection_coefficient", "reflection_coefficient_first_harmonic_at_array",
+                   "reflection_coefficient", "reflection_coefficient_peak_band",
+                   "reflection_coefficient_first_harmonic_at_array",
                    "reflection_coefficient_near_array",
                    "reflection_coefficient_first_harmonic_near_array",
                    "wavenumber_over_linear_at_array"]

@@ -67,14 +67,16 @@ def harmonic_heights(t, eta, period: float, t_from: float, t_to: float) -> dict 
             "periods": n_per}
 
 
-def spectrum(t, eta, segments: int = 1):
-    """(f, S(f)) one-sided, m² s; ∫ S df = the variance of η."""
+def spectrum(t, eta, segments: int = 1, taper: bool = True):
+    """(f, S(f)) one-sided, m² s; ∫ S df = the variance of η. Each segment Hann-tapered, or
+    with ``taper=False`` not (right for a record that is one period of a periodic signal:
+    each component then falls on its own bin exactly)."""
     t, eta = np.asarray(t, float), np.asarray(eta, float)
     dt = float(np.mean(np.diff(t)))
     n = eta.size // segments
     if n < 8:
         raise ValueError("the record is too short for a spectrum")
-    w = np.hanning(n)
+    w = np.hanning(n) if taper else np.ones(n)
     acc = 0.0
     for s in range(segments):
         x = eta[s * n:(s + 1) * n]

@@ -137,6 +137,15 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
         else:
             f, S = wa.spectrum(t[sel], eta[sel, j], segments=4)
             heights[float(xg)] = wa.spectral_hs(f, S, 0.3 / T, 3.0 / T)
+            # Hs over the last repeat period of the paddle signal where the record holds one
+            # after the groups' arrival: exact for linear waves, where a window that is not
+            # one reads the sea's groups (linear theory's irregular_jonswap: 0.90–1.18 of
+            # the target at its gauges over 17–70 s)
+            if t[-1] - wm.duration >= t_a - 1e-9:
+                rp = (t >= t[-1] - wm.duration - 1e-9) & (t < t[-1] - 1e-9)
+                f1, S1 = wa.spectrum(t[rp], eta[rp, j], segments=1, taper=False)
+                heights[float(xg)] = wa.spectral_hs(f1, S1, 0.3 / T, 3.0 / T)
+                out.setdefault("hs_over_repeat_period_at_gauges", []).append(float(xg))
             out.setdefault("peak_frequency_at_gauges", {})[f"x{xg:g}"] = float(f[np.argmax(S)])
             out["spectral_bin"] = float(f[1] - f[0])
             out["target_peak_frequency"] = 1.0 / T
@@ -168,6 +177,17 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
         wm.ramp + max(case.gauges.array, default=0.0) / cg + 2 * T
     n_per = max(1, int((t[-1] - t_a) / T))
     window = (t >= t[-1] - n_per * T - 1e-9) & (t >= t_a - 1e-9)
+    if wm.motion == "irregular":
+        # the paddle signal repeats every wm.duration (its components are whole harmonics of
+        # 1/duration): where the record holds one repeat period after the peak's groups
+        # have arrived, split exactly the last one, so each component falls on one bin and
+        # none leaks into its neighbours (whose k differ): linear theory's incident-only
+        # records read K_r 0.0005 over the 40–100 s repeat period of irregular_jonswap's
+        # array, 0.048 over 10–70 s and 0.055 over 19.6–70 s (a window that is not one)
+        periodic = t[-1] - wm.duration >= t_a - 1e-9
+        if periodic:
+            window = (t >= t[-1] - wm.duration - 1e-9) & (t < t[-1] - 1e-9)
+        out["array_window_is_repeat_period"] = bool(periodic)
     f_max = 1.5 / T if wm.motion == "regular" else 3.0 / T
     for suffix, xs in (("", case.gauges.array), ("_near_array", case.gauges.near_array)):
         if len(xs) < 2 or window.sum() <= 16:
@@ -180,6 +200,13 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
             continue
         h_i = r["hs_incident"] if wm.motion == "irregular" else r["hs_incident"] / math.sqrt(2)
         out[f"reflection_coefficient{suffix}"] = r["reflection_coefficient"]
+        if wm.motion == "irregular":
+            # the free waves about the peak only: from 1.5 fp up the split also reads the
+            # peak's bound second harmonics (at 2 fp, travelling with 2 k_p, not k(2 f_p)) and
+            # is then mostly reading them, as the method has damped the short free waves
+            r_p = wa.incident_reflected(t[window], eta[window][:, cols].T, xs, d, g, 0.5 / T,
+                                        1.5 / T)
+            out[f"reflection_coefficient_peak_band{suffix}"] = r_p["reflection_coefficient"]
         out["incident_height_at_array" if not suffix else f"incident_height{suffix}"] = h_i
         out[f"array_window{suffix}"] = [float(t[window][0]), float(t[window][-1])]
         if wm.motion == "regular":
