@@ -94,6 +94,13 @@ def test_spectral_hs_of_a_synthetic_sea():
     # the peak of the spectrum averaged over 8 segments, within one of its frequency bins
     f8, S8 = spectrum(t, eta, segments=8)
     assert abs(f8[np.argmax(S8)] - 1 / 1.4) <= f8[1] - f8[0]
+    # one repeat period, untapered: every component on its own bin, Hs exact
+    f1, S1 = spectrum(t, eta, taper=False)
+    assert spectral_hs(f1, S1) == pytest.approx(4 * np.sqrt(0.5 * np.sum(a * a)), rel=1e-9)
+    # a window that is not one period reads the sea's groups (here 0.887 of it)
+    half = t < 0.37 * 409.6
+    assert abs(spectral_hs(*spectrum(t[half], eta[half], taper=False)) / spectral_hs(f1, S1)
+               - 1) > 0.01
 
 
 @pytest.mark.parametrize("Kr", [0.0, 0.3, 0.8])
