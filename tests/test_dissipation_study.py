@@ -82,3 +82,21 @@ def test_step_cost_script_writes_its_ratios(tmp_path):
     assert set(v) == {"paper", "paper_shift", "adjoint_shift", "xpic_shift"}
     assert v["paper"]["ratio_to_paper"] == 1.0
     assert all(r["ms_per_step"] > 0 and "advect" in r["phases_ms"] for r in v.values())
+
+
+def test_shift_dissipation_study_runs_and_measures_the_initial_fundamental(tmp_path):
+    """validation/shift_dissipation.py for 0.5 s: its JSON holds the run, and the first a1
+    peak is the 0.025 m cosine averaged over 0.0785 m columns (sinc(k Δx / 2) = 0.9990)."""
+    spec = importlib.util.spec_from_file_location(
+        "shift_dissipation", ROOT / "validation" / "shift_dissipation.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    report = tmp_path / "r.json"
+    assert mod.main(["--variants", "defaults", "--set", "time.end=0.5", "--out",
+                     str(tmp_path / "out"), "--report", str(report)]) == 0
+    r = json.loads(report.read_text())["defaults"]
+    assert r["status"] == "completed" and r["steps"] == 250
+    k, dx = 2.0, math.pi / 40
+    assert r["a1_peaks"][0] == pytest.approx(0.025 * math.sin(k * dx / 2) / (k * dx / 2),
+                                             rel=0.03)
+    assert r["wave_energy_after_10_periods"] is None         # 0.5 s is not 10 periods
