@@ -6,8 +6,9 @@ per variant and records, every 0.02 s, what ``dissipation.Recorder`` records (th
 a1 of the water column heights the mesh sees, the wave energy E_wave = kinetic + column
 potential over its initial value, the velocity scatter). For each variant it writes:
 
-* ``a1_ratio_per_period``: (|a1| at 9.5 T / |a1| at 0)^(1/9.5), |a1| the largest within
-  ±0.15 T of each half period (the fundamental's peaks, whatever the period error);
+* ``a1_ratio_per_period``: (last peak / first)^(1 / periods between them), the peaks being
+  |a1|'s largest within ±0.15 T of each half period n T / 2 whose window lies in the record
+  (0 to 9.5 T here);
 * ``a1_peaks``: those peaks (m); ``wave_energy_after_10_periods``: E_wave(10 T);
 * ``decay_rate_per_period_fit``: 1 − exp(−γ T) of the damped-cosine fit (as dissipation.py);
 * status, wall time, steps.
@@ -67,9 +68,10 @@ def run_one(name: str, overrides: list[str], out: Path) -> dict:
     t, ke, _, pe_wave, a1, scatter = (np.array(c) for c in zip(*rec.rows))
     omega = standing_wave_omega(rec.k, case.initial.depth, case.fluid.gravity)
     T = 2 * math.pi / omega
+    # half periods whose whole ±0.15 T window is in the record (the simulated period is
+    # about 1% longer than linear theory's, so the last peaks come late)
     peaks = [float(np.max(np.abs(a1[np.abs(t - n * T / 2) < 0.15 * T])))
-             for n in range(int((t[-1] + 0.15 * T) / (T / 2)) + 1)
-             if np.any(np.abs(t - n * T / 2) < 0.15 * T)]
+             for n in range(int((t[-1] - 0.15 * T) / (T / 2)) + 1)]
     n_half = len(peaks) - 1
     e_wave = (ke + pe_wave) / (ke[0] + pe_wave[0])
     r = {"status": status, "reason": reason, "overrides": VARIANTS[name] + overrides,
