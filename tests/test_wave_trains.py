@@ -115,6 +115,25 @@ def test_incident_reflected_split_recovers_a_known_reflection(Kr):
     r = incident_reflected(t, eta, xs, d)
     assert r["reflection_coefficient"] == pytest.approx(Kr, abs=1e-3)
     assert r["hs_incident"] == pytest.approx(0.04 * math.sqrt(2) * 2 / 2, rel=0.05)
+    assert r["misfit_over_incident"] < 1e-3                   # two waves explain it all
+
+
+def test_split_misfit_measures_what_is_neither_wave():
+    """Add to each of three gauges a 5% oscillation at the wave's frequency with a phase of
+    its own (not a wave: no k fits it): the split's misfit reads it (0.02–0.05), and the
+    'reflected' wave it also makes is of the same order, so a K_r under the misfit is not
+    a resolved reflection."""
+    d, T = 0.5, 1.5
+    k = wavenumber(2 * np.pi / T, d)
+    t = np.arange(0, 60.0, 0.02)
+    w = 2 * np.pi / T
+    xs = np.array([5.0, 5.3, 5.75])
+    phases = [0.0, 2.1, 4.4]
+    eta = np.array([0.02 * np.cos(w * t - k * x) + 0.001 * np.cos(w * t + p)
+                    for x, p in zip(xs, phases)])
+    r = incident_reflected(t, eta, xs, d)
+    assert 0.02 < r["misfit_over_incident"] < 0.05
+    assert 0.01 < r["reflection_coefficient"] < 0.1
 
 
 @pytest.mark.parametrize("k_ratio", [1.0, 1.03])

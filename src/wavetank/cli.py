@@ -42,6 +42,7 @@ WAVE_TRAIN_KEYS = ["generated_height_over_target", "generated_first_harmonic_ove
                    "height_far_over_near", "height_far_over_near_settled",
                    "incident_far_over_near", "incident_first_harmonic_far_over_near",
                    "reflection_coefficient", "reflection_coefficient_peak_band",
+                   "split_misfit", "split_misfit_peak_band",
                    "reflection_coefficient_first_harmonic_at_array",
                    "reflection_coefficient_near_array",
                    "reflection_coefficient_first_harmonic_near_array",

@@ -110,6 +110,7 @@ def incident_reflected(t, etas, xs, depth: float, g: float = 9.81,
     aI = np.zeros(f.size, complex)
     aR = np.zeros(f.size, complex)
     ok = np.zeros(f.size, bool)
+    misfit = 0.0
     for j in np.flatnonzero(keep):
         k = wavenumber(2 * np.pi * f[j], depth, g)
         M = np.stack([np.exp(-1j * k * xs), np.exp(1j * k * xs)], axis=1)
@@ -118,11 +119,16 @@ def incident_reflected(t, etas, xs, depth: float, g: float = 9.81,
         sol, *_ = np.linalg.lstsq(M, A[:, j], rcond=None)
         aI[j], aR[j] = sol
         ok[j] = True
+        misfit += float(np.sum(np.abs(A[:, j] - M @ sol) ** 2)) / xs.size
     eI, eR = np.abs(aI[ok]) ** 2, np.abs(aR[ok]) ** 2
     if eI.sum() == 0:
         raise ValueError("no incident energy in the frequency band")
     df = f[1] - f[0]
     return {"reflection_coefficient": float(np.sqrt(eR.sum() / eI.sum())),
+            # what the two waves leave unexplained at each gauge, as an amplitude over the
+            # incident one (0 with two gauges, which the split always fits): a reflection
+            # under it is not resolved (noise, bound harmonics, an unsteady sea)
+            "misfit_over_incident": float(np.sqrt(misfit / eI.sum())),
             "hs_incident": float(4.0 * np.sqrt(0.5 * eI.sum())),
             "hs_reflected": float(4.0 * np.sqrt(0.5 * eR.sum())),
             "f": f[ok], "S_incident": 0.5 * eI / df, "S_reflected": 0.5 * eR / df}

@@ -200,6 +200,7 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
             continue
         h_i = r["hs_incident"] if wm.motion == "irregular" else r["hs_incident"] / math.sqrt(2)
         out[f"reflection_coefficient{suffix}"] = r["reflection_coefficient"]
+        out[f"split_misfit{suffix}"] = r["misfit_over_incident"]
         if wm.motion == "irregular":
             # the free waves about the peak only: from 1.5 fp up the split also reads the
             # peak's bound second harmonics (at 2 fp, travelling with 2 k_p, not k(2 f_p)) and
@@ -207,6 +208,7 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
             r_p = wa.incident_reflected(t[window], eta[window][:, cols].T, xs, d, g, 0.5 / T,
                                         1.5 / T)
             out[f"reflection_coefficient_peak_band{suffix}"] = r_p["reflection_coefficient"]
+            out[f"split_misfit_peak_band{suffix}"] = r_p["misfit_over_incident"]
         out["incident_height_at_array" if not suffix else f"incident_height{suffix}"] = h_i
         out[f"array_window{suffix}"] = [float(t[window][0]), float(t[window][-1])]
         if wm.motion == "regular":
