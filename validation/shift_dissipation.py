@@ -1,4 +1,5 @@
-"""What each setting of the particle shift costs a wave at regular_intermediate's resolution.
+"""What each setting of the particle shift (and a finer mesh) costs a wave at regular_intermediate's
+resolution.
 
 Runs ``cases/standing_wave_kd1.toml`` (one wavelength of a kd = 1 basin, a = 0.025 m, the
 flume's 40 × 20 cells per wavelength and 0.0125 m particles, Δt = 0.002 s, 10 periods) once
@@ -48,6 +49,11 @@ VARIANTS = {
     "tangential_vc1": ["particles.shift_surface=tangential",
                        "solver.volume_correction_time=1"],
     "carry_velocity": ["particles.shift_carry_velocity=true"],
+    # the default shift on finer meshes under the same particles
+    "mesh_nx50": ["mesh.nx=50"],
+    "mesh_nx60": ["mesh.nx=60"],
+    "mesh_ny24": ["mesh.ny=24"],
+    "mesh_ny30": ["mesh.ny=30"],
 }
 
 
