@@ -141,8 +141,8 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
             # after the groups' arrival: exact for linear waves, where a window that is not
             # one reads the sea's groups (linear theory's irregular_jonswap: 0.90–1.18 of
             # the target at its gauges over 17–70 s)
-            if t[-1] - wm.duration >= t_a - 1e-9:
-                rp = (t >= t[-1] - wm.duration - 1e-9) & (t < t[-1] - 1e-9)
+            rp = _last_repeat_period(t, wm.duration, t_a)
+            if rp is not None:
                 f1, S1 = wa.spectrum(t[rp], eta[rp, j], segments=1, taper=False)
                 heights[float(xg)] = wa.spectral_hs(f1, S1, 0.3 / T, 3.0 / T)
                 out.setdefault("hs_over_repeat_period_at_gauges", []).append(float(xg))
@@ -184,10 +184,10 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
         # none leaks into its neighbours (whose k differ): linear theory's incident-only
         # records read K_r 0.0005 over the 40–100 s repeat period of irregular_jonswap's
         # array, 0.048 over 10–70 s and 0.055 over 19.6–70 s (a window that is not one)
-        periodic = t[-1] - wm.duration >= t_a - 1e-9
-        if periodic:
-            window = (t >= t[-1] - wm.duration - 1e-9) & (t < t[-1] - 1e-9)
-        out["array_window_is_repeat_period"] = bool(periodic)
+        rp = _last_repeat_period(t, wm.duration, t_a)
+        if rp is not None:
+            window = rp
+        out["array_window_is_repeat_period"] = rp is not None
     f_max = 1.5 / T if wm.motion == "regular" else 3.0 / T
     for suffix, xs in (("", case.gauges.array), ("_near_array", case.gauges.near_array)):
         if len(xs) < 2 or window.sum() <= 16:
@@ -222,6 +222,15 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
     if far and near:
         out["incident_first_harmonic_far_over_near"] = far / near
     return out
+
+
+def _last_repeat_period(t: np.ndarray, duration: float, t_from: float) -> np.ndarray | None:
+    """The samples of the record's last ``duration`` seconds (one repeat period of an
+    irregular paddle signal, its end sample left out as the period's start again), or None
+    where that period would begin before ``t_from``."""
+    if t[-1] - duration < t_from - 1e-9:
+        return None
+    return (t >= t[-1] - duration - 1e-9) & (t < t[-1] - 1e-9)
 
 
 def _first_harmonic_split(t, etas, xs, T: float, d: float, g: float, suffix: str) -> dict:
