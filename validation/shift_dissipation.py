@@ -54,6 +54,13 @@ VARIANTS = {
     "mesh_nx60": ["mesh.nx=60"],
     "mesh_ny24": ["mesh.ny=24"],
     "mesh_ny30": ["mesh.ny=30"],
+    # finer particles under the same mesh
+    "particles_0.01": ["particles.spacing=0.01"],
+    # mesh and particles refined together (cells per particle kept; the still water stays on
+    # a row of nodes: 12, 15, 18, 24 rows over the depth)
+    "refine_1.25": ["mesh.nx=50", "mesh.ny=25", "particles.spacing=0.01"],
+    "refine_1.5": ["mesh.nx=60", "mesh.ny=30", "particles.spacing=0.008333333333333333"],
+    "refine_2": ["mesh.nx=80", "mesh.ny=40", "particles.spacing=0.00625"],
 }
 
 
