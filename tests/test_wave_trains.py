@@ -433,3 +433,57 @@ def test_irregular_split_over_one_repeat_period_reads_no_reflection_from_linear_
                                             ["time.end=70"]), xs)
     assert not short["array_window_is_repeat_period"]
     assert short["reflection_coefficient"] > 0.03
+
+
+def _sea_at_gauges(xs, Kr, noise, seed, d=0.5, fp=0.625, duration=60.0, dt=0.02):
+    """A JONSWAP-like sea (Hs 0.04 m) on the bins of one ``duration`` period, a reflected
+    copy Kr times as high with phases of its own, and white noise of rms ``noise`` at each
+    gauge, independent between gauges."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(0.0, duration, dt)
+    f = np.arange(1, int(2.0 * duration)) / duration
+    f = f[f > 0.3]
+    S = np.exp(-1.25 * (fp / f) ** 4) / f ** 5 * 3.3 ** np.exp(-(f - fp) ** 2
+                                                             / (2 * 0.08 ** 2 * fp ** 2))
+    a = np.sqrt(S)
+    a *= 0.01 / np.sqrt(0.5 * np.sum(a * a))
+    k = np.array([wavenumber(2 * np.pi * fj, d) for fj in f])
+    w = 2 * np.pi * f
+    ph_i, ph_r = rng.uniform(0, 2 * np.pi, (2, f.size))
+    eta = np.array([
+        np.sum(a[:, None] * np.cos(w[:, None] * t - (k * x - ph_i)[:, None]), axis=0)
+        + Kr * np.sum(a[:, None] * np.cos(w[:, None] * t + (k * x + ph_r)[:, None]), axis=0)
+        + noise * rng.standard_normal(t.size) for x in xs])
+    return t, eta, fp
+
+
+@pytest.mark.parametrize("n_gauges", [3, 8])
+def test_noise_floor_and_corrected_reflection_of_a_noisy_array(n_gauges):
+    """Noise at each gauge (rms 4 mm beside Hs 40 mm) reads as reflection: with K_r = 0.03
+    the split reads 0.059 with three gauges (0.044 with eight). The residual estimates the
+    noise's share (``reflection_noise_floor``), and taking it out recovers 0.03: over twelve
+    seeds 0.028 ± 0.008 (three gauges) and 0.030 ± 0.0035 (eight). Without noise both are
+    exact."""
+    xs = np.array([15.0, 15.4, 16.0] if n_gauges == 3 else
+                  [14.0, 14.3, 14.65, 15.0, 15.4, 16.0, 16.5, 17.1])
+    t, eta, fp = _sea_at_gauges(xs, 0.03, 0.0, seed=3)
+    r = incident_reflected(t, eta, xs, 0.5, 9.81, 0.5 * fp, 1.5 * fp)
+    assert r["reflection_coefficient"] == pytest.approx(0.03, abs=1e-6)
+    assert r["reflection_noise_floor"] < 1e-6
+    assert r["reflection_coefficient_noise_corrected"] == pytest.approx(0.03, abs=1e-6)
+    t, eta, fp = _sea_at_gauges(xs, 0.03, 0.004, seed=3)
+    r = incident_reflected(t, eta, xs, 0.5, 9.81, 0.5 * fp, 1.5 * fp)
+    assert r["reflection_coefficient"] > 0.035                 # the noise reads as reflection
+    assert r["reflection_noise_floor"] > 0.02
+    tol = 0.02 if n_gauges == 3 else 0.009                    # 2.5 × the seeds' spread
+    assert r["reflection_coefficient_noise_corrected"] == pytest.approx(0.03, abs=tol)
+
+
+def test_noise_floor_says_when_a_reflection_is_not_resolved():
+    """No reflection, noise only: the split's K_r (0.044) is the noise floor's (within 15%),
+    and the corrected K_r is well under it."""
+    xs = np.array([15.0, 15.4, 16.0])
+    t, eta, fp = _sea_at_gauges(xs, 0.0, 0.004, seed=5)
+    r = incident_reflected(t, eta, xs, 0.5, 9.81, 0.5 * fp, 1.5 * fp)
+    assert r["reflection_coefficient"] == pytest.approx(r["reflection_noise_floor"], rel=0.15)
+    assert r["reflection_coefficient_noise_corrected"] < 0.5 * r["reflection_coefficient"]

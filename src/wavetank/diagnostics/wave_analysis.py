@@ -15,7 +15,14 @@
   a_I e^{−i k x_g} + a_R e^{+i k x_g}; the reflection coefficient is
   K_r = √(Σ|a_R|² / Σ|a_I|²) over the frequencies with energy. Frequencies where the gauge
   spacing is close to a multiple of half a wavelength (|sin kΔx| < 0.1 for two gauges) are
-  left out: there the split is singular.
+  left out: there the split is singular. With three or more gauges the residual of the fit
+  measures what neither wave explains, and so what it adds to the reflected energy: noise
+  of variance σ² per gauge, independent between gauges, adds σ² [(MᴴM)⁻¹]_RR to |a_R|² on
+  average, and the residual r estimates σ² = |r|² / (n − 2) without bias. The split returns
+  that share as ``reflection_noise_floor`` (the K_r noise alone would read) and K_r with it
+  taken out, ``reflection_coefficient_noise_corrected`` (0 where the reflection is no
+  larger: not resolved). A residual that is coherent between gauges (bound harmonics, a sea
+  that changes across the array) is not noise in this sense; more gauges are the check.
 * ``incident_reflected_harmonic(t, etas, xs, period, depth)``: the same split for a regular
   wave at its own frequency only: each gauge's first-harmonic amplitude (least squares over
   whole periods, with the mean and the second harmonic in the fit), then a_I and a_R. Slow
@@ -111,6 +118,7 @@ def incident_reflected(t, etas, xs, depth: float, g: float = 9.81,
     aR = np.zeros(f.size, complex)
     ok = np.zeros(f.size, bool)
     misfit = 0.0
+    bias_i = bias_r = 0.0
     for j in np.flatnonzero(keep):
         k = wavenumber(2 * np.pi * f[j], depth, g)
         M = np.stack([np.exp(-1j * k * xs), np.exp(1j * k * xs)], axis=1)
@@ -119,16 +127,35 @@ def incident_reflected(t, etas, xs, depth: float, g: float = 9.81,
         sol, *_ = np.linalg.lstsq(M, A[:, j], rcond=None)
         aI[j], aR[j] = sol
         ok[j] = True
-        misfit += float(np.sum(np.abs(A[:, j] - M @ sol) ** 2)) / xs.size
+        res2 = float(np.sum(np.abs(A[:, j] - M @ sol) ** 2))
+        misfit += res2 / xs.size
+        if xs.size > 2:
+            # noise independent between gauges, of variance σ² per gauge, adds σ² C_RR to
+            # |a_R|² on average (C = (MᴴM)⁻¹, the fit's covariance over σ²); the residual
+            # estimates σ² without bias: E|r|² = (n − 2) σ²
+            C = np.linalg.inv(M.conj().T @ M)
+            s2 = res2 / (xs.size - 2)
+            bias_i += s2 * float(C[0, 0].real)
+            bias_r += s2 * float(C[1, 1].real)
     eI, eR = np.abs(aI[ok]) ** 2, np.abs(aR[ok]) ** 2
     if eI.sum() == 0:
         raise ValueError("no incident energy in the frequency band")
     df = f[1] - f[0]
+    noise = {}
+    if xs.size > 2:
+        noise = {
+            # the K_r that the unexplained part alone reads (noise at each gauge, as above)
+            "reflection_noise_floor": float(np.sqrt(bias_r / eI.sum())),
+            # K_r with that expected part taken out of both energies (0 where the reflected
+            # energy is no more than it: the reflection is not resolved)
+            "reflection_coefficient_noise_corrected": float(
+                np.sqrt(max(eR.sum() - bias_r, 0.0) / max(eI.sum() - bias_i, 1e-300)))}
     return {"reflection_coefficient": float(np.sqrt(eR.sum() / eI.sum())),
             # what the two waves leave unexplained at each gauge, as an amplitude over the
             # incident one (0 with two gauges, which the split always fits): a reflection
             # under it is not resolved (noise, bound harmonics, an unsteady sea)
             "misfit_over_incident": float(np.sqrt(misfit / eI.sum())),
+            **noise,
             "hs_incident": float(4.0 * np.sqrt(0.5 * eI.sum())),
             "hs_reflected": float(4.0 * np.sqrt(0.5 * eR.sum())),
             "f": f[ok], "S_incident": 0.5 * eI / df, "S_reflected": 0.5 * eR / df}

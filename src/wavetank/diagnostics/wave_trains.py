@@ -201,6 +201,9 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
         h_i = r["hs_incident"] if wm.motion == "irregular" else r["hs_incident"] / math.sqrt(2)
         out[f"reflection_coefficient{suffix}"] = r["reflection_coefficient"]
         out[f"split_misfit{suffix}"] = r["misfit_over_incident"]
+        for key in ("reflection_noise_floor", "reflection_coefficient_noise_corrected"):
+            if key in r:
+                out[f"{key}{suffix}"] = r[key]
         if wm.motion == "irregular":
             # the free waves about the peak only: from 1.5 fp up the split also reads the
             # peak's bound second harmonics (at 2 fp, travelling with 2 k_p, not k(2 f_p)) and
@@ -209,6 +212,9 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
                                         1.5 / T)
             out[f"reflection_coefficient_peak_band{suffix}"] = r_p["reflection_coefficient"]
             out[f"split_misfit_peak_band{suffix}"] = r_p["misfit_over_incident"]
+            for key in ("reflection_noise_floor", "reflection_coefficient_noise_corrected"):
+                if key in r_p:
+                    out[f"{key}_peak_band{suffix}"] = r_p[key]
         out["incident_height_at_array" if not suffix else f"incident_height{suffix}"] = h_i
         out[f"array_window{suffix}"] = [float(t[window][0]), float(t[window][-1])]
         if wm.motion == "regular":
