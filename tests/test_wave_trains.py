@@ -417,12 +417,13 @@ def test_nls_envelope_without_nonlinearity_is_linear_theory():
 def test_irregular_split_over_one_repeat_period_reads_no_reflection_from_linear_theory():
     """irregular_jonswap's paddle through an ideal linear flume (incident waves only): where
     the record holds one repeat period of the paddle signal (60 s) after the peak's groups
-    reach the array, the split takes exactly that period and reads K_r 0.0005 (measured; the
-    components slower than the band's top reach the array by 40 s); a 70 s record cannot hold
-    one and the split over 19.6–70 s reads 0.055, from the bins' leakage alone."""
+    reach the array, the split takes exactly that period and reads K_r 0.0003 with the case's
+    eight gauges (0.0005 with three; the components slower than the band's top reach the
+    array by 40 s); a 70 s record cannot hold one and the split over 18.8–70 s reads 0.028
+    (three gauges over 19.6–70 s: 0.055), from the bins' leakage alone."""
     from wavetank.diagnostics.wave_trains import linear_theory_figures
 
-    xs = [3.08, 15.0, 15.4, 16.0]
+    xs = [3.08, *load_case(ROOT / "cases" / "irregular_jonswap.toml", []).gauges.array]
     long = linear_theory_figures(load_case(ROOT / "cases" / "irregular_jonswap.toml",
                                            ["time.end=100"]), xs)
     assert long["array_window_is_repeat_period"]
@@ -432,7 +433,7 @@ def test_irregular_split_over_one_repeat_period_reads_no_reflection_from_linear_
     short = linear_theory_figures(load_case(ROOT / "cases" / "irregular_jonswap.toml",
                                             ["time.end=70"]), xs)
     assert not short["array_window_is_repeat_period"]
-    assert short["reflection_coefficient"] > 0.03
+    assert short["reflection_coefficient"] > 0.02
 
 
 def _sea_at_gauges(xs, Kr, noise, seed, d=0.5, fp=0.625, duration=60.0, dt=0.02):
