@@ -269,3 +269,12 @@ def test_round_trip_keeps_outputs_switched_off():
     c = case_from_dict(d)
     assert c.output.fields_interval == 0.0
     assert case_from_dict(tomllib.loads(case_to_toml(c))) == c
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "cases").glob("*.toml")), ids=lambda p: p.stem)
+def test_every_shipped_case_loads_and_is_named_after_its_file(path):
+    """The cases are what users copy: each must validate as it stands, run under its own name
+    (its outputs go to runs/<name>), and keep its gauges inside the flume."""
+    case = load_case(path, [])
+    assert case.run.name == path.stem
+    assert all(0.0 <= x <= case.domain.length for x in case.gauges.x)
