@@ -6,7 +6,7 @@ Runs ``cases/regular_intermediate.toml`` (kd = 1.0), ``cases/regular_deep.toml``
 per wavelength and per wave height) and writes, for each, the run's folder (gauges, probes,
 ``height_along_flume.png``, ``spectrum.png``) under ``--out`` and the figures into
 ``wave_trains.json`` there and in ``validation/results/``. About an hour per case on one core
-(regular_intermediate 75 min, irregular_jonswap 60 min, regular_deep less).
+(regular_intermediate 75 min and irregular_jonswap 60 min, each beside other jobs).
 
     python validation/wave_trains.py                      # all three
     python validation/wave_trains.py --cases regular_deep --set time.end=20
