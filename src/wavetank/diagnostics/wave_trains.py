@@ -201,9 +201,7 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
         h_i = r["hs_incident"] if wm.motion == "irregular" else r["hs_incident"] / math.sqrt(2)
         out[f"reflection_coefficient{suffix}"] = r["reflection_coefficient"]
         out[f"split_misfit{suffix}"] = r["misfit_over_incident"]
-        for key in ("reflection_noise_floor", "reflection_coefficient_noise_corrected"):
-            if key in r:
-                out[f"{key}{suffix}"] = r[key]
+        out.update(_noise_figures(r, suffix))
         if wm.motion == "irregular":
             # the free waves about the peak only: from 1.5 fp up the split also reads the
             # peak's bound second harmonics (at 2 fp, travelling with 2 k_p, not k(2 f_p)) and
@@ -212,9 +210,7 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
                                         1.5 / T)
             out[f"reflection_coefficient_peak_band{suffix}"] = r_p["reflection_coefficient"]
             out[f"split_misfit_peak_band{suffix}"] = r_p["misfit_over_incident"]
-            for key in ("reflection_noise_floor", "reflection_coefficient_noise_corrected"):
-                if key in r_p:
-                    out[f"{key}_peak_band{suffix}"] = r_p[key]
+            out.update(_noise_figures(r_p, f"_peak_band{suffix}"))
         out["incident_height_at_array" if not suffix else f"incident_height{suffix}"] = h_i
         out[f"array_window{suffix}"] = [float(t[window][0]), float(t[window][-1])]
         if wm.motion == "regular":
@@ -237,6 +233,14 @@ def _last_repeat_period(t: np.ndarray, duration: float, t_from: float) -> np.nda
     if t[-1] - duration < t_from - 1e-9:
         return None
     return (t >= t[-1] - duration - 1e-9) & (t < t[-1] - 1e-9)
+
+
+def _noise_figures(split: dict, suffix: str) -> dict:
+    """The split's noise floor and K_r with it taken out (three or more gauges), named with
+    ``suffix``."""
+    return {f"{key}{suffix}": split[key] for key in ("reflection_noise_floor",
+                                                      "reflection_coefficient_noise_corrected")
+            if key in split}
 
 
 def _first_harmonic_split(t, etas, xs, T: float, d: float, g: float, suffix: str) -> dict:
