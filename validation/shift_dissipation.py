@@ -1,8 +1,9 @@
 """What each setting of the particle shift (and a finer mesh) costs a wave at regular_intermediate's
-resolution.
+former resolution, and how the cost falls as the mesh and the particles are refined together.
 
 Runs ``cases/standing_wave_kd1.toml`` (one wavelength of a kd = 1 basin, a = 0.025 m, the
-flume's 40 × 20 cells per wavelength and 0.0125 m particles, Δt = 0.002 s, 10 periods) once
+flume's former 40 × 20 cells per wavelength and 0.0125 m particles, Δt = 0.002 s, 10 periods;
+the flume now runs at ``refine_1.5``'s 60 × 30 and 1/120 m) once
 per variant and records, every 0.02 s, what ``dissipation.Recorder`` records (the fundamental
 a1 of the water column heights the mesh sees, the wave energy E_wave = kinetic + column
 potential over its initial value, the velocity scatter). For each variant it writes:

@@ -159,7 +159,8 @@ class Particles(_Table):
                                    "shift and undoes part of the crowding that one leaves; "
                                    "with 'free' it replaces the fast shift (kd = 2.5: 1.00 H; "
                                    "kd = 0.5: particles crowd under the surface, 1.15 H; "
-                                   "regular_intermediate, kd = 1, 56 s: the far array "
+                                   "regular_intermediate at 40 cells per wavelength, kd = 1, "
+                                   "56 s: the far array "
                                    "read 0.44–1.51 H wave by wave); "
                                    "0: off")
     shift_carry_velocity: bool = Field(False, description="carry the mesh's velocity field "
