@@ -100,3 +100,26 @@ def test_shift_dissipation_study_runs_and_measures_the_initial_fundamental(tmp_p
     assert r["a1_peaks"][0] == pytest.approx(0.025 * math.sin(k * dx / 2) / (k * dx / 2),
                                              rel=0.03)
     assert r["wave_energy_after_10_periods"] is None         # 0.5 s is not 10 periods
+
+
+@pytest.mark.parametrize("refine", [1.0, 1.5])
+def test_wave_train_sweep_resolution_rule(refine):
+    """``validation/wave_trains.py --sweep --refine``: the flume for each kd loads, holds
+    40 ``refine`` cells per wavelength (or more, to keep cells at most 2 : 1), at least 1.2
+    ``refine`` rows and 4 ``refine`` particles per wave height, and the still water on a row
+    of nodes."""
+    mod = _load_script(ROOT / "validation" / "wave_trains.py", "wave_trains_script")
+    from wavetank import load_case
+    from wavetank.waves.linear import wavenumber
+    for kd in mod.SWEEP_KD:
+        case = load_case(ROOT / "cases" / "regular_intermediate.toml",
+                         mod.sweep_case(kd, "piston", refine=refine))
+        d, H, T = case.initial.depth, case.wavemaker.height, case.wavemaker.period
+        lam = 2 * math.pi / wavenumber(2 * math.pi / T, d)
+        dx = case.domain.length / case.mesh.nx
+        dy = case.domain.height / case.mesh.ny
+        assert lam / dx >= 0.99 * 40 * refine            # nx rounded to a whole number
+        assert dx <= 2.01 * dy and dy <= 2.01 * dx           # at most 2 : 1, nx rounded
+        assert H / dy >= 1.2 * refine - 1e-9
+        assert H / case.particles.spacing == pytest.approx(4 * refine, rel=1e-4)
+        assert d / dy == pytest.approx(round(d / dy), abs=1e-6)

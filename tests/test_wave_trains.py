@@ -488,3 +488,59 @@ def test_noise_floor_says_when_a_reflection_is_not_resolved():
     r = incident_reflected(t, eta, xs, 0.5, 9.81, 0.5 * fp, 1.5 * fp)
     assert r["reflection_coefficient"] == pytest.approx(r["reflection_noise_floor"], rel=0.15)
     assert r["reflection_coefficient_noise_corrected"] < 0.5 * r["reflection_coefficient"]
+
+
+def _bound_waves_at_gauges(xs, t, fp, d=0.5, duration=60.0, spread=0, scale=0.5, seed=7):
+    """Incident waves locked to the sea of :func:`_sea_at_gauges` (same seed, no noise): at
+    each sum f_i + f_j ≥ 1.5 f_p of bins at most ``spread`` apart, a wave of ``scale``
+    a_i a_j / a_p travelling with k_i + k_j, in phase with the pair. A stand-in for
+    second-order bound waves, made large enough (half the peak's amplitude at 2 f_p) to
+    matter."""
+    rng = np.random.default_rng(seed)
+    f = np.arange(1, int(2.0 * duration)) / duration
+    f = f[f > 0.3]
+    S = np.exp(-1.25 * (fp / f) ** 4) / f ** 5 * 3.3 ** np.exp(-(f - fp) ** 2
+                                                             / (2 * 0.08 ** 2 * fp ** 2))
+    a = np.sqrt(S)
+    a *= 0.01 / np.sqrt(0.5 * np.sum(a * a))
+    k = np.array([wavenumber(2 * np.pi * fj, d) for fj in f])
+    ph_i = rng.uniform(0, 2 * np.pi, (2, f.size))[0]
+    w = 2 * np.pi * f
+    eta = np.zeros((len(xs), t.size))
+    for i in range(f.size):
+        for j in range(i, min(i + spread + 1, f.size)):
+            if f[i] + f[j] < 1.5 * fp - 1e-9:
+                continue
+            b = scale * a[i] * a[j] / a.max()
+            for g, x in enumerate(xs):
+                eta[g] += b * np.cos((w[i] + w[j]) * t - (k[i] + k[j]) * x + ph_i[i] + ph_i[j])
+    return eta
+
+
+@pytest.mark.parametrize("spread", [0, 3])
+def test_split_fits_the_bound_harmonics_that_read_as_reflected(spread):
+    """A sea with K_r = 0.03 and incident bound waves above it (each component's own second
+    harmonic, ``spread`` 0, and also the sums of bins up to 3 apart, 0.05 Hz): over 0.5–3 f_p
+    the two-wave split reads the bound waves partly as reflected. Fitting an incident bound
+    wave with 2 k(f/2) from 1.5 f_p up recovers K_r exactly for the own harmonics and to
+    within 0.001 for the sums (it reads 0.02999: their k_i + k_j differ from 2 k(f/2) by
+    under 1%)."""
+    xs = np.array([14.0, 14.3, 14.65, 15.0, 15.4, 16.0, 16.5, 17.1])
+    t, eta, fp = _sea_at_gauges(xs, 0.03, 0.0, seed=7)
+    eta = eta + _bound_waves_at_gauges(xs, t, fp, spread=spread)
+    plain = incident_reflected(t, eta, xs, 0.5, 9.81, 0.5 * fp, 3.0 * fp)
+    fitted = incident_reflected(t, eta, xs, 0.5, 9.81, 0.5 * fp, 3.0 * fp,
+                                bound_from=1.5 * fp)
+    assert plain["reflection_coefficient"] > 0.045
+    assert plain["misfit_over_incident"] > 0.05
+    tol = 1e-6 if spread == 0 else 0.001
+    assert fitted["reflection_coefficient"] == pytest.approx(0.03, abs=tol)
+    assert fitted["hs_bound"] > 0.1 * fitted["hs_incident"]
+    if spread == 0:
+        assert fitted["misfit_over_incident"] < 1e-6
+        assert fitted["reflection_noise_floor"] < 1e-6
+    # below bound_from, and with fewer than four gauges, it is the plain split
+    r3 = incident_reflected(t, eta[:3], xs[:3], 0.5, 9.81, 0.5 * fp, 3.0 * fp,
+                            bound_from=1.5 * fp)
+    assert r3["reflection_coefficient"] == incident_reflected(
+        t, eta[:3], xs[:3], 0.5, 9.81, 0.5 * fp, 3.0 * fp)["reflection_coefficient"]

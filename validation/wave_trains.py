@@ -57,6 +57,9 @@ KEYS = ["status", "kd", "wavelength", "target_height", "generated_height",
         "split_misfit", "split_misfit_peak_band",
         "reflection_noise_floor", "reflection_coefficient_noise_corrected",
         "reflection_noise_floor_peak_band", "reflection_coefficient_noise_corrected_peak_band",
+        "reflection_coefficient_bound_fitted", "split_misfit_bound_fitted",
+        "bound_hs", "reflection_noise_floor_bound_fitted",
+        "reflection_coefficient_noise_corrected_bound_fitted",
         "reflection_coefficient_first_harmonic_at_array",
         "reflection_coefficient_first_harmonic_near_array",
         "incident_first_harmonic_height_at_array", "incident_first_harmonic_height_near_array",
@@ -93,8 +96,10 @@ SWEEP_KD = [0.5, 1.0, 2.0, 2.5, 3.0]
 
 
 def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81,
-               per_height: float = 4.0) -> list[str]:
-    """Overrides of ``regular_intermediate.toml`` for one kd. The rule: H = min(0.1 d,
+               per_height: float = 4.0, refine: float = 1.0) -> list[str]:
+    """Overrides of ``regular_intermediate.toml`` for one kd. The rule (at ``refine`` = 1;
+    ``refine`` multiplies the cells per wavelength, the rows per wave height and the particles
+    per wave height together, as the cases' 1.5× resolution does): H = min(0.1 d,
     0.024 λ) (H/d ≤ 0.1, steepness ≤ 2.4%); 40 cells per wavelength, at least 1.2 rows per
     wave height with the still-water line on a row of nodes (the default transfer is not at
     rest when the surface cuts a row of cells: a still 0.5 m tank with the line 0.14 of a row
@@ -115,14 +120,14 @@ def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81,
     # has settled there: 2 x_z / c_g − 2 T ≥ 5 T (2.5 λ for kd ≥ 2; 3.2 λ at kd = 0.5)
     x_zone = max(2.5 * lam, 3.5 * T * cg)
     L = x_zone + 1.5 * lam
-    rows = int(math.ceil(1.2 * depth / H))           # rows over the depth
-    dy = depth / rows
+    dy = _sweep_row_height(kd, depth, g, refine)
     ny = int(math.ceil(0.7 / dy))
     height = ny * dy
     end = 3 * T + 2 * lam / cg + 6 * T
     return [f"domain.length={L:.6g}", f"domain.height={height:.9g}",
-            f"mesh.nx={int(round(max(40 * L / lam, L / (2 * dy))))}",
-            f"mesh.ny={ny}", f"particles.spacing={H / per_height:.6g}", f"wavemaker.kind='{paddle}'",
+            f"mesh.nx={_sweep_nx(L, lam, dy, refine)}",
+            f"mesh.ny={ny}", f"particles.spacing={H / (per_height * refine):.6g}",
+            f"wavemaker.kind='{paddle}'",
             f"wavemaker.height={H:.6g}", f"wavemaker.period={T:.8g}",
             f"wavemaker.ramp={3 * T:.6g}", f"absorption.length={1.5 * lam:.6g}",
             f"time.dt={T / 800:.6g}", f"time.end={end:.6g}",
@@ -132,6 +137,19 @@ def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81,
             "gauges.near_array=[]", "probes.points=[]", "probes.wall_force=false", "output.fields_interval=0",
             "output.particles_interval=0", "output.plots=false", "output.progress=false",
             "checkpoint.interval=0"]
+
+
+def _sweep_row_height(kd: float, depth: float, g: float, refine: float) -> float:
+    """The sweep's row height: at least 1.2 ``refine`` rows per wave height, a whole number of
+    rows over the depth (the still water on a row of nodes)."""
+    lam = 2 * math.pi * depth / kd
+    H = min(0.1 * depth, 0.024 * lam)
+    return depth / int(math.ceil(1.2 * refine * depth / H - 1e-9))
+
+
+def _sweep_nx(length: float, lam: float, dy: float, refine: float) -> int:
+    """40 ``refine`` cells per wavelength, and cells at most 2 : 1."""
+    return int(round(max(40 * refine * length / lam, length / (2 * dy))))
 
 
 def _store(path: Path, name: str, entry: dict) -> dict:
@@ -144,7 +162,7 @@ def _store(path: Path, name: str, entry: dict) -> dict:
 
 
 def decay_case(kd: float, per_height: float = 4.0, wavelengths: float = 5.0,
-               depth: float = 0.5, g: float = 9.81) -> list[str]:
+               depth: float = 0.5, g: float = 9.81, refine: float = 1.0) -> list[str]:
     """The sweep's flume and resolution for one kd (piston), made long enough to measure how
     the settled train decays: a near array at 1, 1.1 and 1.25 wavelengths, gauges at every
     wavelength, a far array ending ``wavelengths`` + 1 out (at 0.75 of a wavelength before
@@ -161,10 +179,10 @@ def decay_case(kd: float, per_height: float = 4.0, wavelengths: float = 5.0,
     singles = [n * lam for n in range(2, int(wavelengths) + 1)]
     xs = sorted(set(round(x, 6) for x in near + singles + far))
     end = 3 * T + x_far / cg + (SETTLE_PERIODS + 8) * T
-    base = sweep_case(kd, "piston", depth, g, per_height)
-    dy = depth / int(math.ceil(1.2 * depth / min(0.1 * depth, 0.024 * lam)))
+    base = sweep_case(kd, "piston", depth, g, per_height, refine)
+    dy = _sweep_row_height(kd, depth, g, refine)
     return base + [f"domain.length={L:.6g}",
-                   f"mesh.nx={int(round(max(40 * L / lam, L / (2 * dy))))}",
+                   f"mesh.nx={_sweep_nx(L, lam, dy, refine)}",
                    f"time.end={end:.6g}", f"gauges.x={[round(x, 6) for x in xs]}",
                    f"gauges.array={[round(x, 6) for x in far]}",
                    f"gauges.near_array={[round(x, 6) for x in near]}"]
@@ -183,12 +201,13 @@ DECAY_KEYS = ["kd", "settled_window", "height_at_gauges_settled",
 
 
 def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
-          wavelengths: float) -> dict:
+          wavelengths: float, refine: float = 1.0) -> dict:
     """Run :func:`decay_case` for each kd; store the settled figures (and linear theory's)."""
     report = {}
     for kd in kds:
         case = load_case(ROOT / "cases" / "regular_intermediate.toml",
-                         decay_case(kd, per_height, wavelengths) + list(overrides))
+                         decay_case(kd, per_height, wavelengths, refine=refine)
+                         + list(overrides))
         name = f"decay_kd{kd:g}" + (f"_{tag}" if tag else "")
         s = Simulation(case, out / name).run()
         r = {k: s.get(k) for k in DECAY_KEYS}
@@ -198,8 +217,8 @@ def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
             r["incident_decay_per_wavelength"] = 1.0 - (far / near) ** (1.0 / n)
         r["linear_theory"] = linear_theory(case, gauge_positions(out / name))
         r["nls_theory"] = nls_theory(case, gauge_positions(out / name))
-        r.update({"overrides": list(overrides), "particles_per_height": per_height,
-                  "wavelengths": wavelengths})
+        r.update({"overrides": list(overrides), "particles_per_height": per_height * refine,
+                  "refine": refine, "wavelengths": wavelengths})
         print(name, json.dumps({k: r.get(k) for k in (
             "incident_far_over_near", "incident_decay_per_wavelength",
             "height_far_over_near_settled", "reflection_coefficient", "wall_seconds")}),
@@ -209,13 +228,14 @@ def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
 
 
 def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None = None,
-          per_height: float = 4.0) -> dict:
+          per_height: float = 4.0, refine: float = 1.0) -> dict:
     path = path or ROOT / "validation" / "results" / "wave_trains_sweep.json"
     report = {}
     for paddle in paddles:
         for kd in kds:
             case = load_case(ROOT / "cases" / "regular_intermediate.toml",
-                             sweep_case(kd, paddle, per_height=per_height) + list(overrides))
+                             sweep_case(kd, paddle, per_height=per_height, refine=refine)
+                             + list(overrides))
             name = f"{paddle}_kd{kd:g}" + (f"_{tag}" if tag else "")
             s = Simulation(case, out / f"sweep_{name}").run()
             h = s.get("height_at_gauges", {})
@@ -244,7 +264,7 @@ def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None =
                  "stroke": s["wavemaker"]["stroke"], "cells": s["cells"],
                  "particles": s["particles"], "steps": s["steps"],
                  "wall_seconds": s["wall_seconds"], "overrides": list(overrides),
-                 "particles_per_height": per_height,
+                 "particles_per_height": per_height * refine, "refine": refine,
                  "gauge_method": case.gauges.method}
             print(paddle, kd, json.dumps({k: r[k] for k in (
                 "height_over_target_1_wavelength", "height_over_target_2_wavelengths",
@@ -263,6 +283,9 @@ def main(argv=None) -> int:
                     choices=["piston", "flap"])
     ap.add_argument("--particles-per-height", type=float, default=4.0,
                     help="the sweep's particles per wave height (default 4)")
+    ap.add_argument("--refine", type=float, default=1.0,
+                    help="with --sweep or --decay: multiply the cells per wavelength, rows per "
+                    "wave height and particles per wave height (the cases run at 1.5)")
     ap.add_argument("--tag", default="", help="suffix of the entries' names (with --set)")
     ap.add_argument("--report", default=None, help="the JSON the figures go to (default: "
                     "validation/results/wave_trains.json, wave_trains_sweep.json with --sweep, "
@@ -297,11 +320,12 @@ def main(argv=None) -> int:
         decay(args.kd, out, args.overrides, args.tag,
               Path(args.report) if args.report else
               ROOT / "validation" / "results" / "wave_trains_decay.json",
-              args.particles_per_height, args.wavelengths)
+              args.particles_per_height, args.wavelengths, args.refine)
         return 0
     if args.sweep:
         sweep(args.kd, args.paddles, out, args.overrides, args.tag,
-              Path(args.report) if args.report else None, args.particles_per_height)
+              Path(args.report) if args.report else None, args.particles_per_height,
+              args.refine)
         return 0
     results = ROOT / "validation" / "results"
     report_path = Path(args.report) if args.report else results / "wave_trains.json"

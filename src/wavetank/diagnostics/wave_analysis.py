@@ -100,10 +100,21 @@ def spectral_hs(f, S, f_min: float = 0.0, f_max: float = np.inf) -> float:
 
 
 def incident_reflected(t, etas, xs, depth: float, g: float = 9.81,
-                       f_min: float = 0.0, f_max: float = np.inf) -> dict:
+                       f_min: float = 0.0, f_max: float = np.inf,
+                       bound_from: float | None = None) -> dict:
     """Split gauges at ``xs`` (records ``etas``, shape (n_gauges, n_t), uniform t) into incident
     and reflected waves. Returns K_r, the incident and reflected spectra and the
-    incident/reflected significant heights."""
+    incident/reflected significant heights.
+
+    With ``bound_from`` and four or more gauges, each frequency f ≥ ``bound_from`` is fitted
+    with a third wave: an incident bound (second-order) wave locked to the free waves at f/2,
+    travelling with 2 k(f/2) instead of k(f). That is exact for a component's own second
+    harmonic and close for the sums f₁ + f₂ = f of a narrow-band sea (k₁ + k₂ ≈ 2 k(f/2)).
+    Without it the bound waves, which the two free waves cannot fit, read partly as reflected.
+    The bound wave counts neither as incident nor as reflected energy in K_r; its significant
+    height is returned as ``hs_bound``. Where its wavenumber is too close to k(f) for the
+    array to tell them apart (the fit's condition number over 100), that frequency is split
+    into two free waves only."""
     t = np.asarray(t, float)
     E = np.asarray(etas, float)
     xs = np.asarray(xs, float)
@@ -116,6 +127,7 @@ def incident_reflected(t, etas, xs, depth: float, g: float = 9.81,
     keep = (f > 0) & (f >= f_min) & (f <= f_max)
     aI = np.zeros(f.size, complex)
     aR = np.zeros(f.size, complex)
+    aB = np.zeros(f.size, complex)
     ok = np.zeros(f.size, bool)
     misfit = 0.0
     bias_i = bias_r = 0.0
@@ -124,17 +136,24 @@ def incident_reflected(t, etas, xs, depth: float, g: float = 9.81,
         M = np.stack([np.exp(-1j * k * xs), np.exp(1j * k * xs)], axis=1)
         if xs.size == 2 and abs(np.sin(k * (xs[1] - xs[0]))) < 0.1:
             continue
+        if bound_from is not None and xs.size >= 4 and f[j] >= bound_from:
+            kb = 2.0 * wavenumber(np.pi * f[j], depth, g)
+            Mb = np.column_stack([M, np.exp(-1j * kb * xs)])
+            if np.linalg.cond(Mb) < 100.0:
+                M = Mb
         sol, *_ = np.linalg.lstsq(M, A[:, j], rcond=None)
-        aI[j], aR[j] = sol
+        aI[j], aR[j] = sol[0], sol[1]
+        if sol.size == 3:
+            aB[j] = sol[2]
         ok[j] = True
         res2 = float(np.sum(np.abs(A[:, j] - M @ sol) ** 2))
         misfit += res2 / xs.size
-        if xs.size > 2:
+        if xs.size > M.shape[1]:
             # noise independent between gauges, of variance σ² per gauge, adds σ² C_RR to
             # |a_R|² on average (C = (MᴴM)⁻¹, the fit's covariance over σ²); the residual
-            # estimates σ² without bias: E|r|² = (n − 2) σ²
+            # estimates σ² without bias: E|r|² = (n − m) σ² with m waves fitted
             C = np.linalg.inv(M.conj().T @ M)
-            s2 = res2 / (xs.size - 2)
+            s2 = res2 / (xs.size - M.shape[1])
             bias_i += s2 * float(C[0, 0].real)
             bias_r += s2 * float(C[1, 1].real)
     eI, eR = np.abs(aI[ok]) ** 2, np.abs(aR[ok]) ** 2
@@ -158,6 +177,8 @@ def incident_reflected(t, etas, xs, depth: float, g: float = 9.81,
             **noise,
             "hs_incident": float(4.0 * np.sqrt(0.5 * eI.sum())),
             "hs_reflected": float(4.0 * np.sqrt(0.5 * eR.sum())),
+            **({"hs_bound": float(4.0 * np.sqrt(0.5 * np.sum(np.abs(aB[ok]) ** 2)))}
+               if bound_from is not None else {}),
             "f": f[ok], "S_incident": 0.5 * eI / df, "S_reflected": 0.5 * eR / df}
 
 

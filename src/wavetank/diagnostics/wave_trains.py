@@ -204,13 +204,23 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
         out.update(_noise_figures(r, suffix))
         if wm.motion == "irregular":
             # the free waves about the peak only: from 1.5 fp up the split also reads the
-            # peak's bound second harmonics (at 2 fp, travelling with 2 k_p, not k(2 f_p)) and
-            # is then mostly reading them, as the method has damped the short free waves
+            # peak's bound second harmonics (at 2 fp, travelling with 2 k_p, not k(2 f_p)),
+            # and waves of 8–16 cells per wavelength (at 2–3 fp in irregular_jonswap) whose
+            # energy differs by 20–50% between gauges 0.3 m apart
             r_p = wa.incident_reflected(t[window], eta[window][:, cols].T, xs, d, g, 0.5 / T,
                                         1.5 / T)
             out[f"reflection_coefficient_peak_band{suffix}"] = r_p["reflection_coefficient"]
             out[f"split_misfit_peak_band{suffix}"] = r_p["misfit_over_incident"]
             out.update(_noise_figures(r_p, f"_peak_band{suffix}"))
+            if len(xs) >= 4:
+                # the whole band again, with an incident bound wave fitted from 1.5 fp up
+                r_b = wa.incident_reflected(t[window], eta[window][:, cols].T, xs, d, g,
+                                            0.5 / T, f_max, bound_from=1.5 / T)
+                out[f"reflection_coefficient_bound_fitted{suffix}"] = \
+                    r_b["reflection_coefficient"]
+                out[f"split_misfit_bound_fitted{suffix}"] = r_b["misfit_over_incident"]
+                out[f"bound_hs{suffix}"] = r_b["hs_bound"]
+                out.update(_noise_figures(r_b, f"_bound_fitted{suffix}"))
         out["incident_height_at_array" if not suffix else f"incident_height{suffix}"] = h_i
         out[f"array_window{suffix}"] = [float(t[window][0]), float(t[window][-1])]
         if wm.motion == "regular":
