@@ -18,6 +18,11 @@ built from ``cases/regular_intermediate.toml`` at one resolution rule (stated in
 
     python validation/wave_trains.py --sweep              # about 25 min on one core
     python validation/wave_trains.py --sweep --kd 2.5 --paddles piston
+    python validation/wave_trains.py --sweep --refine 1.5 # the cases' resolution rule
+
+``--refine`` multiplies the sweep's cells per wavelength, rows per wave height and particles
+per wave height together (1.5: 60 cells per wavelength, 1.8 rows and 6 particles per H, as
+``regular_intermediate`` and ``irregular_jonswap`` run).
 
 ``--reanalyse DIR`` recomputes the figures from a finished run's ``case.toml`` and
 ``gauges.csv`` (no simulation) and prints them; with ``--name`` they replace that entry's
