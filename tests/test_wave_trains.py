@@ -436,12 +436,10 @@ def test_irregular_split_over_one_repeat_period_reads_no_reflection_from_linear_
     assert short["reflection_coefficient"] > 0.02
 
 
-def _sea_at_gauges(xs, Kr, noise, seed, d=0.5, fp=0.625, duration=60.0, dt=0.02):
-    """A JONSWAP-like sea (Hs 0.04 m) on the bins of one ``duration`` period, a reflected
-    copy Kr times as high with phases of its own, and white noise of rms ``noise`` at each
-    gauge, independent between gauges."""
-    rng = np.random.default_rng(seed)
-    t = np.arange(0.0, duration, dt)
+def _jonswap_bins(fp, duration, d, rng):
+    """Frequencies (the harmonics of 1/``duration`` above 0.3 Hz), amplitudes of a JONSWAP-like
+    spectrum (γ = 3.3, Hs 0.04 m), wavenumbers in depth ``d`` and the incident and reflected
+    phases, the first draws of ``rng``."""
     f = np.arange(1, int(2.0 * duration)) / duration
     f = f[f > 0.3]
     S = np.exp(-1.25 * (fp / f) ** 4) / f ** 5 * 3.3 ** np.exp(-(f - fp) ** 2
@@ -449,8 +447,18 @@ def _sea_at_gauges(xs, Kr, noise, seed, d=0.5, fp=0.625, duration=60.0, dt=0.02)
     a = np.sqrt(S)
     a *= 0.01 / np.sqrt(0.5 * np.sum(a * a))
     k = np.array([wavenumber(2 * np.pi * fj, d) for fj in f])
-    w = 2 * np.pi * f
     ph_i, ph_r = rng.uniform(0, 2 * np.pi, (2, f.size))
+    return f, a, k, ph_i, ph_r
+
+
+def _sea_at_gauges(xs, Kr, noise, seed, d=0.5, fp=0.625, duration=60.0, dt=0.02):
+    """A JONSWAP-like sea (Hs 0.04 m) on the bins of one ``duration`` period, a reflected
+    copy Kr times as high with phases of its own, and white noise of rms ``noise`` at each
+    gauge, independent between gauges."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(0.0, duration, dt)
+    f, a, k, ph_i, ph_r = _jonswap_bins(fp, duration, d, rng)
+    w = 2 * np.pi * f
     eta = np.array([
         np.sum(a[:, None] * np.cos(w[:, None] * t - (k * x - ph_i)[:, None]), axis=0)
         + Kr * np.sum(a[:, None] * np.cos(w[:, None] * t + (k * x + ph_r)[:, None]), axis=0)
@@ -496,15 +504,7 @@ def _bound_waves_at_gauges(xs, t, fp, d=0.5, duration=60.0, spread=0, scale=0.5,
     a_i a_j / a_p travelling with k_i + k_j, in phase with the pair. A stand-in for
     second-order bound waves, made large enough (half the peak's amplitude at 2 f_p) to
     matter."""
-    rng = np.random.default_rng(seed)
-    f = np.arange(1, int(2.0 * duration)) / duration
-    f = f[f > 0.3]
-    S = np.exp(-1.25 * (fp / f) ** 4) / f ** 5 * 3.3 ** np.exp(-(f - fp) ** 2
-                                                             / (2 * 0.08 ** 2 * fp ** 2))
-    a = np.sqrt(S)
-    a *= 0.01 / np.sqrt(0.5 * np.sum(a * a))
-    k = np.array([wavenumber(2 * np.pi * fj, d) for fj in f])
-    ph_i = rng.uniform(0, 2 * np.pi, (2, f.size))[0]
+    f, a, k, ph_i, _ = _jonswap_bins(fp, duration, d, np.random.default_rng(seed))
     w = 2 * np.pi * f
     eta = np.zeros((len(xs), t.size))
     for i in range(f.size):
