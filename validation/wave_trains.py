@@ -118,14 +118,14 @@ def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81,
     k = kd / depth
     T = period_of(k, depth, g)
     lam = 2 * math.pi / k
-    H = min(0.1 * depth, 0.024 * lam)
+    H = _sweep_wave_height(depth, lam)
     cg = group_velocity(k, depth, g)
     # the damping zone starts far enough out that a wave reflected there and again at the
     # paddle reaches the first gauge (1 λ) at least 4 periods after the fully ramped train
     # has settled there: 2 x_z / c_g − 2 T ≥ 5 T (2.5 λ for kd ≥ 2; 3.2 λ at kd = 0.5)
     x_zone = max(2.5 * lam, 3.5 * T * cg)
     L = x_zone + 1.5 * lam
-    dy = _sweep_row_height(kd, depth, g, refine)
+    dy = _sweep_row_height(depth, H, refine)
     ny = int(math.ceil(0.7 / dy))
     height = ny * dy
     end = 3 * T + 2 * lam / cg + 6 * T
@@ -144,11 +144,14 @@ def sweep_case(kd: float, paddle: str, depth: float = 0.5, g: float = 9.81,
             "checkpoint.interval=0"]
 
 
-def _sweep_row_height(kd: float, depth: float, g: float, refine: float) -> float:
+def _sweep_wave_height(depth: float, lam: float) -> float:
+    """The sweep's wave height: H/d ≤ 0.1 and steepness H/λ ≤ 2.4%."""
+    return min(0.1 * depth, 0.024 * lam)
+
+
+def _sweep_row_height(depth: float, H: float, refine: float) -> float:
     """The sweep's row height: at least 1.2 ``refine`` rows per wave height, a whole number of
     rows over the depth (the still water on a row of nodes)."""
-    lam = 2 * math.pi * depth / kd
-    H = min(0.1 * depth, 0.024 * lam)
     return depth / int(math.ceil(1.2 * refine * depth / H - 1e-9))
 
 
@@ -185,7 +188,7 @@ def decay_case(kd: float, per_height: float = 4.0, wavelengths: float = 5.0,
     xs = sorted(set(round(x, 6) for x in near + singles + far))
     end = 3 * T + x_far / cg + (SETTLE_PERIODS + 8) * T
     base = sweep_case(kd, "piston", depth, g, per_height, refine)
-    dy = _sweep_row_height(kd, depth, g, refine)
+    dy = _sweep_row_height(depth, _sweep_wave_height(depth, lam), refine)
     return base + [f"domain.length={L:.6g}",
                    f"mesh.nx={_sweep_nx(L, lam, dy, refine)}",
                    f"time.end={end:.6g}", f"gauges.x={[round(x, 6) for x in xs]}",
