@@ -7,7 +7,7 @@ import pytest
 import naive
 from wavetank.mesh import MeshError, TriangleMesh, rectangle_mesh
 
-DIAGONALS = ["right", "left", "alternate"]
+DIAGONALS = ["right", "left", "alternate", "crossed"]
 SIZES = [(1, 1), (2, 3), (5, 4)]
 L, H = 3.0, 1.5
 
@@ -21,11 +21,32 @@ def case(request):
 
 def test_counts_and_area(case):
     m, nx, ny = case
-    assert m.n_cells == 2 * nx * ny
-    assert m.n_nodes == (nx + 1) * (ny + 1)
-    # a sum of 2 nx ny areas of size ~L H / (2 nx ny): round-off ~1e-15 relative
+    per = 4 if m.n_cells == 4 * nx * ny else 2         # "crossed": four about a centre node
+    assert m.n_cells == per * nx * ny
+    assert m.n_nodes == (nx + 1) * (ny + 1) + (nx * ny if per == 4 else 0)
+    # a sum of per nx ny areas of size ~L H / (per nx ny): round-off ~1e-15 relative
     assert m.areas.sum() == pytest.approx(L * H, rel=1e-13)
-    np.testing.assert_allclose(m.areas, L * H / (2 * nx * ny), rtol=1e-12)
+    np.testing.assert_allclose(m.areas, L * H / (per * nx * ny), rtol=1e-12)
+
+
+def _mirrored_cells(m, length):
+    """The cells of ``m`` mirrored in x = length / 2, as sets of node coordinates."""
+    key = lambda xy: (round(xy[0], 9), round(xy[1], 9))
+    cells = {frozenset(key(m.nodes[n]) for n in t) for t in m.triangles}
+    mirror = {frozenset(key((length - m.nodes[n][0], m.nodes[n][1])) for n in t)
+              for t in m.triangles}
+    return cells, mirror
+
+
+@pytest.mark.parametrize("diagonal, nx, symmetric", [
+    ("right", 4, False), ("left", 4, False), ("alternate", 4, True), ("alternate", 3, False),
+    ("crossed", 4, True), ("crossed", 3, True)])
+def test_which_meshes_are_their_own_mirror_image(diagonal, nx, symmetric):
+    """A wave train sees the same mesh travelling either way only on a mirror-symmetric mesh
+    (the "right" one grows a kd = 2 train 3% per wavelength and the "left" one damps it 5%,
+    wave_trains_sweep.json): "crossed" always is, "alternate" with an even nx."""
+    cells, mirror = _mirrored_cells(rectangle_mesh(L, H, nx, 3, diagonal), L)
+    assert (cells == mirror) is symmetric
 
 
 def test_all_cells_counter_clockwise(case):

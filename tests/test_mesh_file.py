@@ -48,7 +48,7 @@ def edge_tags(mesh: TriangleMesh) -> dict[tuple[int, int], str]:
             for (a, b), t in zip(mesh.boundary_edges.tolist(), mesh.boundary_edge_tags.tolist())}
 
 
-@pytest.mark.parametrize("diagonal", ["right", "left", "alternate"])
+@pytest.mark.parametrize("diagonal", ["right", "left", "alternate", "crossed"])
 @pytest.mark.parametrize("groups", [True, False], ids=["groups", "geometry"])
 def test_read_back_a_structured_mesh(tmp_path, diagonal, groups):
     ref = rectangle_mesh(L, H, 5, 3, diagonal)

@@ -47,7 +47,15 @@ class Mesh(_Table):
     kind: Literal["structured", "file", "gmsh"] = "structured"
     nx: int | None = Field(None, gt=0, le=100_000, description="cells along x (structured)")
     ny: int | None = Field(None, gt=0, le=100_000, description="cells along y (structured)")
-    diagonal: Literal["right", "left", "alternate"] = "right"
+    diagonal: Literal["right", "left", "alternate", "crossed"] = Field(
+        "right", description="structured: how each rectangle is split. 'right' (the paper's "
+        "mesh): the diagonal from bottom-left to top-right; 'left': the other one; "
+        "'alternate': the two in a checkerboard; 'crossed': four triangles about a node at "
+        "the centre (twice the cells and about twice the nodes). Only 'crossed', and "
+        "'alternate' with an even nx, are their own mirror image: on 'right' a wave train "
+        "travelling towards +x grows and on 'left' it decays (validation/wave_trains.py "
+        "--sweep, kd = 2 at the cases' 1.5x resolution: first harmonic 2 wavelengths out "
+        "over 1 out 1.032 and 0.953)")
     file: str | None = Field(None, min_length=1, description="mesh file for kind = 'file'")
     size: float | None = Field(None, gt=0, description="gmsh: target cell size, the "
                                "triangles' edge length (m)")

@@ -53,17 +53,29 @@ def rectangle_mesh(length: float, height: float, nx: int, ny: int,
     i, j = i.ravel(), j.ravel()
     n00 = j * (nx + 1) + i
     n10, n01, n11 = n00 + 1, n00 + nx + 1, n00 + nx + 2
-    if diagonal == "right":
+    if diagonal == "crossed":
+        # a node at each rectangle's centre and four triangles about it: the mesh is its own
+        # mirror image in x (and y), so no direction of travel is favoured
+        nc = nodes.shape[0] + j * nx + i
+        centres = 0.5 * (nodes[n00] + nodes[n11])
+        nodes = np.concatenate([nodes, centres])
+        tris = np.stack([np.stack([n00, n10, nc], 1), np.stack([n10, n11, nc], 1),
+                         np.stack([n11, n01, nc], 1), np.stack([n01, n00, nc], 1)],
+                        1).reshape(-1, 3)
+    elif diagonal == "right":
         flip = np.zeros(i.size, dtype=bool)
     elif diagonal == "left":
         flip = np.ones(i.size, dtype=bool)
     else:
         flip = (i + j) % 2 == 1
-    # "right": diagonal from (i,j) to (i+1,j+1); "left": from (i+1,j) to (i,j+1)
-    t1 = np.where(flip[:, None], np.stack([n00, n10, n01], 1), np.stack([n00, n10, n11], 1))
-    t2 = np.where(flip[:, None], np.stack([n10, n11, n01], 1), np.stack([n00, n11, n01], 1))
-    tris = np.empty((2 * i.size, 3), dtype=np.int64)
-    tris[0::2], tris[1::2] = t1, t2
+    if diagonal != "crossed":
+        # "right": diagonal from (i,j) to (i+1,j+1); "left": from (i+1,j) to (i,j+1)
+        t1 = np.where(flip[:, None], np.stack([n00, n10, n01], 1),
+                      np.stack([n00, n10, n11], 1))
+        t2 = np.where(flip[:, None], np.stack([n10, n11, n01], 1),
+                      np.stack([n00, n11, n01], 1))
+        tris = np.empty((2 * i.size, 3), dtype=np.int64)
+        tris[0::2], tris[1::2] = t1, t2
     b = np.arange(nx)
     l = np.arange(ny)
     edges = np.concatenate([
