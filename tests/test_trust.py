@@ -4,6 +4,7 @@ nothing already written."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import signal
@@ -16,6 +17,7 @@ import pytest
 
 from wavetank import Simulation, build_model, load_case
 from wavetank.model import BlowUpError
+from wavetank.particles.state import WATER
 from wavetank.output.checkpoint import CheckpointError, list_checkpoints, read_checkpoint
 from wavetank.output.timeseries import read_csv_series
 from wavetank.simulation import Every
@@ -187,6 +189,37 @@ def test_guard_stops_energy_growth_in_a_closed_tank(tmp_path):
     msg, _ = _fails(tmp_path, SMALL + ["guard.max_speed=1e6", "guard.max_courant=1e6"], pump,
                     at=1)
     assert "energy grew" in msg and "closed tank" in msg
+
+
+def _drain(fraction):
+    """A callback that takes ``fraction`` of the water's particles out through the model's own
+    removal (what the advection does with a particle that leaves through the open top)."""
+    def drain(m):
+        water = np.flatnonzero(m.particles.phase == WATER)
+        status = np.zeros(m.particles.n, dtype=np.int8)
+        status[water[:int(math.ceil(fraction * water.size))]] = 1
+        m._handle_status(status)
+    return drain
+
+
+def test_guard_stops_a_run_that_loses_its_water_through_the_open_top(tmp_path):
+    msg, s = _fails(tmp_path, SOLITARY_SMALL + ["time.end=0.2", "output.profile_times=[]"], _drain(0.004), at=5,
+                    case_path=SOLITARY)
+    # 45 of the 11 250 water particles (0.4%) at steps 5, 10, 15, ...; the guard checks every
+    # 10 steps, before that step's drain: 0.4% at step 10, 1.2% > 1% at step 20
+    assert "left through the open top" in msg and "guard.max_water_lost = 0.01" in msg
+    assert "135 of the water's 11250 particles (1.2%)" in msg
+    assert "after step 20," in msg and "domain.height" in msg
+    assert s["particles_removed"]["water"] == 135
+
+
+def test_guard_lets_a_run_lose_less_water_than_it_allows(tmp_path):
+    sim = Simulation(load_case(SOLITARY, SOLITARY_SMALL + ["time.end=0.1", "output.profile_times=[]",
+                                                           "guard.max_water_lost=0.05"]),
+                     tmp_path)
+    sim.add_callback(Every(5), _drain(0.004))
+    s = sim.run()
+    assert s["status"] == "completed" and s["particles_removed"]["water"] > 0
 
 
 def test_a_mesh_turned_inside_out_stops_the_run(tmp_path):

@@ -8,7 +8,10 @@ healthy state):
 - no particle is faster than ``guard.max_speed`` (default 10 √(g H): ten times the fastest
   shallow-water wave the flume could hold);
 - in a closed tank (no wavemaker, so no energy comes in), the water's energy stays below
-  ``guard.max_energy_growth`` times its initial value (checked at every diagnostics sample).
+  ``guard.max_energy_growth`` times its initial value (checked at every diagnostics sample);
+- with an open top, no more than ``guard.max_water_lost`` of the water's particles have left
+  through it (water is never created, so the water there was is the water left plus the
+  water removed; a restart keeps the count).
 
 Particles outside the mesh and cells turned inside out are caught where they happen (the advection
 walk and the mesh move) and raise the same :class:`BlowUpError`.
@@ -21,6 +24,7 @@ import numpy as np
 
 from .model import BlowUpError, Model
 from .particles.kernels.health import fastest
+from .particles.state import WATER
 from .timestep import max_courant_rate
 
 
@@ -32,6 +36,7 @@ class Guard:
         self.max_speed = (g.max_speed if g.max_speed is not None
                           else 10.0 * math.sqrt(max(case.fluid.gravity, 1e-12) * case.domain.height))
         self.max_growth = g.max_energy_growth
+        self.max_water_lost = g.max_water_lost
         self.closed = model.wavemaker is None
         # a tank at rest has no energy: measure growth against a 1%-of-depth wave's energy
         floor = 0.25 * case.fluid.rho_water * case.fluid.gravity * (0.01 * case.initial.depth) ** 2 \
@@ -67,6 +72,15 @@ class Guard:
             self._fail(f"{self._where(p)} moves at {speed:.3g} m/s > guard.max_speed = "
                        f"{self.max_speed:.3g} m/s", "the flow has blown up: reduce time.dt or "
                        "raise transfer.pic_fraction")
+        lost = m.removed.get(WATER, 0)
+        if lost:
+            n_water = int(np.count_nonzero(m.particles.phase == WATER))
+            if lost > self.max_water_lost * (n_water + lost):
+                self._fail(f"{lost} of the water's {n_water + lost} particles "
+                           f"({100.0 * lost / (n_water + lost):.3g}%) have left through the "
+                           f"open top (guard.max_water_lost = {self.max_water_lost:g})",
+                           "the surface has blown up or splashes over the top: raise "
+                           "domain.height, reduce time.dt or raise transfer.pic_fraction")
         return rate
 
     def check_energy(self, energy: float) -> None:

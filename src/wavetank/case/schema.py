@@ -495,6 +495,10 @@ class Guard(_Table):
                                     "run; default 10 √(g · domain.height)")
     max_energy_growth: float = Field(2.0, gt=1.0, description="closed tank (no wavemaker): stop "
                                      "when the water's energy exceeds this × its initial energy")
+    max_water_lost: float = Field(0.01, gt=0, le=1.0, description="open top: stop the run "
+                                  "when this fraction of the water's particles has left "
+                                  "through it (a wave-train run whose surface blew up lost 74% "
+                                  "of its water in 5 s with no other check firing)")
 
 
 class Checkpoint(_Table):
