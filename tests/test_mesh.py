@@ -245,3 +245,18 @@ def test_a_case_builds_the_graded_mesh_and_checks_its_keys():
         load_case(path, ["mesh.size=0.03"])
     with pytest.raises(CaseError, match="particles.spacing = 0.0075 is coarser"):
         load_case(path, ["mesh.size_surface=0.005"])
+
+
+def test_a_crossed_mesh_needs_enough_particles_per_triangle():
+    from wavetank.build import build_mesh
+    from wavetank.case import CaseError, load_case
+
+    # 20 x 10 rectangles of 0.1 x 0.1 m: 0.0025 m² per triangle, 0.02 m particles: 6.25 each
+    base = ["domain.length=2", "domain.height=1", "initial.depth=0.5", "initial.amplitude=0.05",
+            "gauges.x=[0.0, 1.0]",
+            "mesh.nx=20", "mesh.ny=10", "mesh.diagonal='crossed'"]
+    c = load_case(None, base + ["particles.spacing=0.02"])
+    assert build_mesh(c).n_cells == 4 * 20 * 10
+    with pytest.raises(CaseError, match=r"seeds 4 particles per triangle; the crossed mesh "
+                                        r"needs 6 or more .* use particles\.spacing ≤ 0\.02041"):
+        load_case(None, base + ["particles.spacing=0.025"])

@@ -14,6 +14,13 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 
+# a crossed mesh's triangles hold a quarter of a rectangle: fewer than this many seeded
+# particles in each and the flow blows up (5.2 per triangle: the standing wave of
+# validation/shift_dissipation.py at 60 x 30 rectangles doubled its energy by 2.9 s; 3.45: a
+# kd = 2 wave train lost 74% of its water by 5 s; 7.8 and 10.4 ran)
+CROSSED_MIN_PER_CELL = 6
+
+
 class _Table(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
@@ -725,6 +732,18 @@ class Case(_Table):
             raise ValueError("probes.runup = true needs a beach: a [bed] that rises above the "
                              f"still water (initial.depth = {d:g}) before the far wall; add "
                              "one or set probes.runup = false")
+        if self.mesh.kind == "structured" and self.mesh.diagonal == "crossed" \
+                and self.mesh.nx is not None and self.mesh.ny is not None:
+            dy = min(H / self.mesh.ny, self.mesh.size_surface or H)
+            per_cell = (L / self.mesh.nx) * dy / 4.0 / self.particles.spacing ** 2
+            if per_cell < CROSSED_MIN_PER_CELL:
+                need = math.sqrt((L / self.mesh.nx) * dy / 4.0 / CROSSED_MIN_PER_CELL)
+                raise ValueError(f"mesh.diagonal = 'crossed' with particles.spacing = "
+                                 f"{self.particles.spacing:g} seeds {per_cell:.2g} particles "
+                                 f"per triangle; the crossed mesh needs "
+                                 f"{CROSSED_MIN_PER_CELL} or more (with 5.2 a standing wave's "
+                                 "energy doubled within 2 periods): use particles.spacing ≤ "
+                                 f"{need:.4g}, or fewer cells")
         if self.mesh.kind == "gmsh":
             h = self.mesh.size
             if h > 0.5 * min(L, H):
