@@ -62,6 +62,11 @@ VARIANTS = {
     "refine_1.25": ["mesh.nx=50", "mesh.ny=25", "particles.spacing=0.01"],
     "refine_1.5": ["mesh.nx=60", "mesh.ny=30", "particles.spacing=0.008333333333333333"],
     "refine_2": ["mesh.nx=80", "mesh.ny=40", "particles.spacing=0.00625"],
+    # refine_1.5's rectangles, each crossed into four triangles (a mirror-symmetric mesh), with
+    # the particles per triangle of refine_1.5 (10.4; with its own particles, 5.2 per
+    # triangle, the energy doubled by 2.9 s and mesh.diagonal = 'crossed' now refuses them)
+    "refine_1.5_crossed": ["mesh.nx=60", "mesh.ny=30", "mesh.diagonal='crossed'",
+                           "particles.spacing=0.0058823529"],
     # irregular_jonswap's cells (0.077 m × 0.05 m, 0.8 m high) at a = Hs / 2: kd = 1 and the
     # 0.7 Hz component (wavelength 2.645 m), where that sea gains energy along the flume
     "irr_kd1": ["domain.height=0.8", "mesh.ny=16", "mesh.nx=41", "initial.amplitude=0.02"],
