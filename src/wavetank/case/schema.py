@@ -58,11 +58,12 @@ class Mesh(_Table):
         "right", description="structured: how each rectangle is split. 'right' (the paper's "
         "mesh): the diagonal from bottom-left to top-right; 'left': the other one; "
         "'alternate': the two in a checkerboard; 'crossed': four triangles about a node at "
-        "the centre (twice the cells and about twice the nodes). Only 'crossed', and "
-        "'alternate' with an even nx, are their own mirror image: on 'right' a wave train "
-        "travelling towards +x grows and on 'left' it decays (validation/wave_trains.py "
-        "--sweep, kd = 2 at the cases' 1.5x resolution: first harmonic 2 wavelengths out "
-        "over 1 out 1.032 and 0.953)")
+        "the centre (twice the cells and about twice the nodes; it needs 6 or more seeded "
+        "particles per triangle). Only 'crossed', and 'alternate' with an even nx, are their "
+        "own mirror image: on 'right' a wave train travelling towards +x grows and on 'left' "
+        "it decays (validation/wave_trains.py --sweep, kd = 2 at the cases' 1.5x "
+        "resolution: first harmonic 2 wavelengths out over 1 out 1.032 and 0.953; at 2x "
+        "1.010 and 0.988); 'alternate' damps it (0.923). See the README, wave trains")
     file: str | None = Field(None, min_length=1, description="mesh file for kind = 'file'")
     size: float | None = Field(None, gt=0, description="gmsh: target cell size, the "
                                "triangles' edge length (m)")
