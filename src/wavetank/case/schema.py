@@ -34,7 +34,8 @@ class Domain(_Table):
 
 
 class Mesh(_Table):
-    """Background mesh. ``structured``: nx × ny rectangles, each split in two triangles.
+    """Background mesh. ``structured``: nx × ny rectangles, each split in two triangles (four
+    with ``diagonal = "crossed"``).
     ``file``: triangles read from ``file`` (gmsh .msh or any format meshio reads; a relative
     path is read from the case file's folder, else the working directory); boundary edges are
     tagged by physical line groups bed/left/right/top, else by geometry (``wavetank.mesh.read``).

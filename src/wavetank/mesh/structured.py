@@ -1,4 +1,5 @@
-"""The paper's regular mesh: nx × ny rectangles on [0, L] × [0, H], each split into two triangles.
+"""The paper's regular mesh: nx × ny rectangles on [0, L] × [0, H], each split into two triangles
+(or, ``diagonal = "crossed"``, four about a node at its centre).
 
 ``graded_rows`` gives the rows' heights for a structured mesh refined about the still-water
 line: rows of height ``size_surface`` within ``surface_band`` of it (the line itself on a row of
@@ -57,19 +58,14 @@ def rectangle_mesh(length: float, height: float, nx: int, ny: int,
         # a node at each rectangle's centre and four triangles about it: the mesh is its own
         # mirror image in x (and y), so no direction of travel is favoured
         nc = nodes.shape[0] + j * nx + i
-        centres = 0.5 * (nodes[n00] + nodes[n11])
-        nodes = np.concatenate([nodes, centres])
+        nodes = np.concatenate([nodes, 0.5 * (nodes[n00] + nodes[n11])])
         tris = np.stack([np.stack([n00, n10, nc], 1), np.stack([n10, n11, nc], 1),
                          np.stack([n11, n01, nc], 1), np.stack([n01, n00, nc], 1)],
                         1).reshape(-1, 3)
-    elif diagonal == "right":
-        flip = np.zeros(i.size, dtype=bool)
-    elif diagonal == "left":
-        flip = np.ones(i.size, dtype=bool)
     else:
-        flip = (i + j) % 2 == 1
-    if diagonal != "crossed":
         # "right": diagonal from (i,j) to (i+1,j+1); "left": from (i+1,j) to (i,j+1)
+        flip = {"right": np.zeros(i.size, dtype=bool), "left": np.ones(i.size, dtype=bool)
+                }.get(diagonal, (i + j) % 2 == 1)
         t1 = np.where(flip[:, None], np.stack([n00, n10, n01], 1),
                       np.stack([n00, n10, n11], 1))
         t2 = np.where(flip[:, None], np.stack([n10, n11, n01], 1),
