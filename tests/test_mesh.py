@@ -19,9 +19,9 @@ def case(request):
     return rectangle_mesh(L, H, nx, ny, diag), nx, ny
 
 
-def test_counts_and_area(case):
+def test_counts_and_area(case, request):
     m, nx, ny = case
-    per = 4 if m.n_cells == 4 * nx * ny else 2         # "crossed": four about a centre node
+    per = 4 if request.node.callspec.params["case"][0] == "crossed" else 2   # four about a centre
     assert m.n_cells == per * nx * ny
     assert m.n_nodes == (nx + 1) * (ny + 1) + (nx * ny if per == 4 else 0)
     # a sum of per nx ny areas of size ~L H / (per nx ny): round-off ~1e-15 relative

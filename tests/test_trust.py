@@ -203,8 +203,8 @@ def _drain(fraction):
 
 
 def test_guard_stops_a_run_that_loses_its_water_through_the_open_top(tmp_path):
-    msg, s = _fails(tmp_path, SOLITARY_SMALL + ["time.end=0.2", "output.profile_times=[]"], _drain(0.004), at=5,
-                    case_path=SOLITARY)
+    msg, s = _fails(tmp_path, SOLITARY_SMALL + ["time.end=0.2", "output.profile_times=[]"],
+                    _drain(0.004), at=5, case_path=SOLITARY)
     # 45 of the 11 250 water particles (0.4%) at steps 5, 10, 15, ...; the guard checks every
     # 10 steps, before that step's drain: 0.4% at step 10, 1.2% > 1% at step 20
     assert "left through the open top" in msg and "guard.max_water_lost = 0.01" in msg
@@ -214,9 +214,9 @@ def test_guard_stops_a_run_that_loses_its_water_through_the_open_top(tmp_path):
 
 
 def test_guard_lets_a_run_lose_less_water_than_it_allows(tmp_path):
-    sim = Simulation(load_case(SOLITARY, SOLITARY_SMALL + ["time.end=0.1", "output.profile_times=[]",
-                                                           "guard.max_water_lost=0.05"]),
-                     tmp_path)
+    case = load_case(SOLITARY, SOLITARY_SMALL + ["time.end=0.1", "output.profile_times=[]",
+                                                 "guard.max_water_lost=0.05"])
+    sim = Simulation(case, tmp_path)
     sim.add_callback(Every(5), _drain(0.004))
     s = sim.run()
     assert s["status"] == "completed" and s["particles_removed"]["water"] > 0
