@@ -199,3 +199,42 @@ def p1_counts(nodes, tri, cells, pos):
         for k in range(3):
             out[tri[c, k]] += lam[k]
     return out
+
+
+def moment_vertex_weights(nodes, tri):
+    """The 'moments' vertex averaging, vertex by vertex from the optimality (KKT) system:
+    minimise Σ (w_c − A_c)² / A_c over the cells c around an interior vertex subject to
+    Σ w = Σ A, Σ w δ = 0 and Σ w δx δy = 0 (δ = centroid − vertex). Boundary vertices and
+    vertices where a weight would not be positive keep w = A. Returns {vertex: {cell: w}}."""
+    around = {}
+    for c in range(len(tri)):
+        for k in tri[c]:
+            around.setdefault(int(k), []).append(c)
+    boundary = set()
+    edges = {}
+    for c in range(len(tri)):
+        for i in range(3):
+            e = tuple(sorted((int(tri[c][i]), int(tri[c][(i + 1) % 3]))))
+            edges[e] = edges.get(e, 0) + 1
+    for e, n in edges.items():
+        if n == 1:
+            boundary.update(e)
+    out = {}
+    for v, cells in around.items():
+        a = np.array([abs(signed_area(*(nodes[k] for k in tri[c]))) for c in cells])
+        out[v] = dict(zip(cells, a))
+        if v in boundary or len(cells) < 4:
+            continue
+        d = np.array([np.mean([nodes[k] for k in tri[c]], axis=0) - nodes[v] for c in cells])
+        C = np.stack([np.ones(len(cells)), d[:, 0], d[:, 1], d[:, 0] * d[:, 1]])
+        t = np.array([a.sum(), 0.0, 0.0, 0.0])
+        n = len(cells)
+        K = np.zeros((n + 4, n + 4))
+        K[:n, :n] = np.diag(2.0 / a)
+        K[:n, n:] = C.T
+        K[n:, :n] = C
+        rhs = np.concatenate([2.0 * np.ones(n), t])
+        w = np.linalg.lstsq(K, rhs, rcond=None)[0][:n]
+        if np.all(w > 1e-3 * a):
+            out[v] = dict(zip(cells, w))
+    return out

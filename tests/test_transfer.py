@@ -95,10 +95,12 @@ def test_mass_weighted_vertex_average_matches_its_definition_and_takes_the_water
     assert np.all(np.abs(av(water_u, still)[surface, 0]) < 0.5)   # by area: about their mean
 
 
-def test_adjoint_transfer_is_the_transpose_of_the_interpolant():
+@pytest.mark.parametrize("averaging", ["area", "moments", None])
+def test_adjoint_transfer_is_the_transpose_of_the_interpolant(averaging):
     """pic_flip_adjoint: Σ_p m_p u_p·ũ(x_p) = Σ_c U_c·(Gᵀ m u)_c for any cell field U, with ũ
-    the interpolant of U through area-weighted vertex averages (no wall conditions), and the
-    same for the mass (Gᵀ m) and weight (Gᵀ 1) sums."""
+    the interpolant of U through the vertex averages (no wall conditions; ``None``: the
+    area averaging a transfer uses unbound), and the same for the mass (Gᵀ m) and weight
+    (Gᵀ 1) sums."""
     from wavetank.mesh.structured import rectangle_mesh
     from wavetank.particles import Particles
     from wavetank.particles.seeding import initial_cells
@@ -113,28 +115,33 @@ def test_adjoint_transfer_is_the_transpose_of_the_interpolant():
     vel = rng.normal(size=(n, 2))
     phase = np.where(rho > 2, WATER, AIR).astype(np.int8)
     parts = Particles(pos=pos, vel=vel, rho=rho, phase=phase, cell=cell, area=1e-3)
-    count, mass, mom, weight, p1, gram = adjoint_cell_sums(parts, mesh, gram=True)
+    if averaging is None:
+        A, AT = area_averaging(mesh), None
+    else:
+        av = VertexAverager(mesh, np.ones(4, bool), averaging)
+        A, AT = av.matrix, av.matrix_T
+    count, mass, mom, weight, p1, gram = adjoint_cell_sums(parts, mesh, True, AT)
     np.testing.assert_allclose(p1, naive.p1_counts(mesh.nodes, mesh.triangles, cell, pos),
                                rtol=1e-12, atol=1e-12)
     U = rng.normal(size=(mesh.n_cells, 2))
     ui = np.empty((n, 2))
     interpolate_at_particles(pos, cell, mesh.inverse_maps, mesh.triangles, U,
-                             area_averaging(mesh) @ U, ui)
+                             A @ U, ui)
     lhs = np.sum(rho[:, None] * vel * ui)
     assert np.sum(U * mom) == pytest.approx(lhs, rel=1e-12)
     s = rng.normal(size=mesh.n_cells)
     si = np.empty((n, 2))
     S = np.stack([s, s], axis=1)
     interpolate_at_particles(pos, cell, mesh.inverse_maps, mesh.triangles, S,
-                             area_averaging(mesh) @ S, si)
+                             A @ S, si)
     assert np.sum(s * mass) == pytest.approx(np.sum(rho * si[:, 0]), rel=1e-12)
     assert np.sum(s * weight) == pytest.approx(np.sum(si[:, 0]), rel=1e-12)
     assert count.sum() == n and weight.sum() == pytest.approx(n, rel=1e-12)
     # XPIC's second scatter from the Gram matrices: Gᵀ(ρ G U) equals the momentum sums of
     # the same particles moving with ũ = G U
     from wavetank.transfer.p2m_kernels import apply_gram
-    oc, ov = apply_gram(gram, mesh.triangles, U, area_averaging(mesh) @ U, mesh.n_nodes)
-    fused = oc + area_averaging(mesh, transpose=True) @ ov
+    oc, ov = apply_gram(gram, mesh.triangles, U, A @ U, mesh.n_nodes)
+    fused = oc + A.T @ ov
     moved = Particles(pos=pos, vel=ui, rho=rho, phase=phase, cell=cell, area=1e-3)
-    np.testing.assert_allclose(fused, adjoint_cell_sums(moved, mesh)[2], rtol=1e-12,
+    np.testing.assert_allclose(fused, adjoint_cell_sums(moved, mesh, False, AT)[2], rtol=1e-12,
                                atol=1e-9)

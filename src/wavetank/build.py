@@ -161,6 +161,7 @@ def build_model(case: Case, mesh=None) -> Model:
                   superlu_refactor_every=1 if motion is not None else 20,
                   volume_correction_time=case.solver.volume_correction_time,
                   damping=_damping(case), vertex_weighting=case.transfer.vertex_weighting,
+                  vertex_averaging=case.transfer.vertex_averaging,
                   shift_time=case.particles.shift_time,
                   shift_surface=case.particles.shift_surface,
                   shift_slow_time=case.particles.shift_slow_time,

@@ -87,7 +87,7 @@ class Model:
                  vertex_weighting: str = "area", shift_time: float = 0.0,
                  projection_weighting: str = "volume", shift_surface: str = "free",
                  rho_water: float = 1000.0, shift_slow_time: float = 0.0,
-                 shift_carry_velocity: bool = False):
+                 shift_carry_velocity: bool = False, vertex_averaging: str = "area"):
         self.mesh = mesh
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
@@ -112,11 +112,12 @@ class Model:
                                               superlu_refactor_every=superlu_refactor_every)
         self.projector = GradientProjector(mesh, self.pressure_solver.pattern,
                                            ordering=self.pressure_solver.ordering)
-        self.averager = VertexAverager(mesh, self.is_open)
-        if vertex_weighting not in ("area", "mass"):
-            raise ValueError(f"transfer.vertex_weighting = {vertex_weighting!r}: use 'area' or "
-                             "'mass'")
-        self.vertex_mass_weighted = vertex_weighting == "mass"
+        self.averager = VertexAverager(mesh, self.is_open, vertex_averaging)
+        if vertex_weighting not in ("area", "mass", "mass_centred"):
+            raise ValueError(f"transfer.vertex_weighting = {vertex_weighting!r}: use 'area', "
+                             "'mass' or 'mass_centred'")
+        self.vertex_mass_weighted = vertex_weighting in ("mass", "mass_centred")
+        self.averager.centre_mass = vertex_weighting == "mass_centred"
         self.wall_velocity = np.zeros((len(mesh.boundary_names), 2))
         if hasattr(transfer, "bind"):
             transfer.bind(self.averager, self.wall_velocity)
@@ -209,6 +210,9 @@ class Model:
             t0 = tm.add("sort", t0)
         # 2. particle → mesh (P0 means)
         f = self.transfer.to_mesh(parts, mesh)
+        if self.averager.averaging == "moments_inside":
+            self.averager.update_phase(np.clip((f.rho - self.rho_air)
+                                               / (self.rho_water - self.rho_air), 0.0, 1.0))
         t0 = tm.add("to_mesh", t0)
         # 2b. particle shifting: the displacement that spreads crowded particles out, from the
         # start-of-step P1 counts; added to the advection in step 9 (positions only)

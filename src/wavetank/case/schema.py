@@ -205,12 +205,20 @@ class Transfer(_Table):
         "mass", description="pic_flip's P0 velocity fit: 'mass' (ρ-weighted: cell momentum / "
         "cell mass) or 'unweighted' (Eq. 5 as printed, for reproduction); the adjoint "
         "transfers are always mass weighted")
-    vertex_weighting: Literal["area", "mass"] = Field(
+    vertex_weighting: Literal["area", "mass", "mass_centred"] = Field(
         "area", description="cell → vertex averaging of the interpolant (Fig. 1b): 'area' or "
         "'mass' (ρ A weighted: a surface vertex takes the water's velocity, not the mean of "
         "water and air). Measured on Table 1 (4 periods): with Eq. 5 it cuts the energy loss "
         "from 90% to 46% (the paper reports 40%); with the mass fit it turns a 0.2% gain into "
         "a 37% gain, so 'area' stays the default")
+    vertex_averaging: Literal["area", "moments", "moments_inside"] = Field(
+        "area", description="the geometric weights of that averaging: 'area' (the paper's) or "
+        "'moments' (area weights corrected so that the cell centroids about each interior "
+        "vertex have no first moment and no cross moment: on a structured mesh with all "
+        "rectangles split along one diagonal the area mean turns a wave's velocity by "
+        "k² dx dy / 9, which grows waves travelling one way and damps the other), or "
+        "'moments_inside' (the moment weights only at vertices whose cells are all water or "
+        "all air, the area weights next to the surface)")
 
 
 class Solver(_Table):

@@ -9,6 +9,7 @@ import scipy.sparse as sp
 from ..jit import get_threads
 from .m2p_kernels import pic_flip_update, pic_flip_update_filtered
 from .p2m_kernels import adjoint_sums, apply_gram, p0_sums
+from .vertex_values import averaging_weights
 
 
 @dataclass
@@ -100,10 +101,22 @@ class AdjointPicFlip(PicFlip):
 
     def __init__(self, pic_fraction: float, rho_fallback: float, weighting: str = "mass"):
         super().__init__(pic_fraction, rho_fallback, "mass")
+        self._averager = None
+
+    def bind(self, averager, wall_velocity) -> None:
+        """The model's vertex averaging (its weights for the transpose; with its wall
+        conditions for XPIC's filtered field). Unbound, the area averaging is used."""
+        self._averager = averager
+        self._wall_velocity = wall_velocity
+
+    def _averaging_T(self, mesh) -> sp.csr_matrix:
+        if self._averager is not None:
+            return self._averager.matrix_T
+        return area_averaging(mesh, transpose=True)
 
     def to_mesh(self, particles, mesh) -> CellFields:
-        count, mass, mom, weight, p1, self.gram = adjoint_cell_sums(particles, mesh,
-                                                                     self.wants_gram)
+        count, mass, mom, weight, p1, self.gram = adjoint_cell_sums(
+            particles, mesh, self.wants_gram, self._averaging_T(mesh))
         empty = (count == 0) | ~(weight > 0)
         rho = mass / np.where(empty, 1.0, weight)
         self._mass = np.where(mass > 0, mass, 1.0)   # Gᵀm, for XPIC's second scatter
@@ -127,14 +140,11 @@ class XpicAdjoint(AdjointPicFlip):
     name = "xpic_adjoint"
     wants_gram = True
 
-    def bind(self, averager, wall_velocity) -> None:
-        """The model's vertex averaging (with its wall conditions) for the filtered field."""
-        self._averager = averager
-        self._wall_velocity = wall_velocity
-
     def to_particles(self, particles, mesh, cu_old, vu_old, cu_new, vu_new) -> None:
+        if self._averager is None:
+            raise RuntimeError("xpic_adjoint needs the model's vertex averaging: call bind()")
         oc, ov = apply_gram(self.gram, mesh.triangles, cu_new, vu_new, mesh.n_nodes)
-        su = (oc + area_averaging(mesh, transpose=True) @ ov) / self._mass[:, None]
+        su = (oc + self._averaging_T(mesh) @ ov) / self._mass[:, None]
         cu_x = np.ascontiguousarray(2.0 * cu_new - su)
         vu_x = self._averager(cu_x, self._wall_velocity, None)
         pic_flip_update_filtered(particles.pos, particles.cell, particles.vel,
@@ -147,12 +157,11 @@ _AVERAGING: dict[int, tuple[np.ndarray, sp.csr_matrix, sp.csr_matrix]] = {}
 
 def area_averaging(mesh, transpose: bool = False) -> sp.csr_matrix:
     """(n_nodes, n_cells): vertex value = area-weighted mean of the cells around it (or its
-    transpose). Kept per mesh until its cell areas change (a moving piston)."""
+    transpose), for a transfer used without a model (``bind``). Kept per mesh until its cell
+    areas change (a moving piston)."""
     hit = _AVERAGING.get(id(mesh))
     if hit is None or hit[0].shape != mesh.areas.shape or not np.array_equal(hit[0], mesh.areas):
-        nc = mesh.n_cells
-        inc = sp.csr_matrix((np.repeat(mesh.areas, 3), (mesh.triangles.ravel(),
-                             np.repeat(np.arange(nc), 3))), shape=(mesh.n_nodes, nc))
+        inc = averaging_weights(mesh, "area")
         w = np.asarray(inc.sum(axis=1)).ravel()
         avg = (sp.diags(1.0 / w) @ inc).tocsr()
         hit = (mesh.areas.copy(), avg, avg.T.tocsr())
@@ -161,16 +170,19 @@ def area_averaging(mesh, transpose: bool = False) -> sp.csr_matrix:
     return hit[2] if transpose else hit[1]
 
 
-def adjoint_cell_sums(particles, mesh, gram: bool = False):
+def adjoint_cell_sums(particles, mesh, gram: bool = False, averaging_T=None):
     """Gᵀ applied to the particles' (1, ρ, ρu): per cell the particle count, Σ G ρ, Σ G ρ u
     (n_cells, 2) and Σ G, with G the interpolant's weights (sub-element weights composed with
-    the area-weighted vertex averaging; the wall conditions are left out); and per vertex the
+    the vertex averaging, ``averaging_T`` its transpose (n_cells, n_nodes), the area averaging
+    when None; the wall conditions are left out); and per vertex the
     P1 count Σ λ_v(x_p); last, with ``gram``, the cells' Gram matrices of the weights
     (n_cells, 10) for ``apply_gram`` (else an empty array)."""
     oc, ov, og = adjoint_sums(particles.pos, particles.cell, particles.rho, particles.vel,
                               mesh.inverse_maps, mesh.triangles, mesh.n_cells, mesh.n_nodes,
                               get_threads(), gram is not None)
-    back = area_averaging(mesh, transpose=True) @ ov[:, :4]
+    if averaging_T is None:
+        averaging_T = area_averaging(mesh, transpose=True)
+    back = averaging_T @ ov[:, :4]
     return (oc[:, 0], oc[:, 2] + back[:, 0], oc[:, 3:5] + back[:, 1:3], oc[:, 5] + back[:, 3],
             ov[:, 4], og)
 

@@ -1,8 +1,22 @@
 """Cell → vertex averaging for the sub-element interpolant (Fig. 1b), with the wall conditions.
 
-Vertex value = area-weighted mean of the cells around the vertex, or (``cell_rho`` given) the
-mass-weighted mean Σ ρ_c A_c u_c / Σ ρ_c A_c, in which a vertex on the free surface takes the
-water's velocity rather than the mean of water and air. On a wall vertex the normal
+Vertex value = weighted mean of the cells around the vertex, Σ w_c u_c / Σ w_c, or (``cell_rho``
+given) Σ ρ_c w_c u_c / Σ ρ_c w_c, in which a vertex on the free surface takes the water's
+velocity rather than the mean of water and air. The geometric weights w_c (``averaging``):
+
+* ``"area"``: w_c = A_c, the paper's.
+* ``"moments"``: w_c = A_c (1 + β·f_c), f_c = (1, δx, δy, δx δy) with δ = x_c − x_v the
+  centroid's offset from the vertex, β per vertex such that Σ w δ = 0 and Σ w δx δy = 0
+  (the smallest change of the area weights, in Σ (w − A)²/A, that does it). On interior
+  vertices only; boundary vertices, and any vertex where a weight would not be positive,
+  keep the area weights. Why: on a structured mesh whose rectangles are all split along the
+  same diagonal the centroids around a vertex have a cross moment Σ A δx δy = A dx dy / 9
+  per cell (right diagonals; −dx dy / 9 on left ones). The area mean is then
+  u(x_v) + (dx dy / 9) ∂²u/∂x∂y + …, and for a potential flow (∂²u/∂x∂y = −k² v,
+  ∂²v/∂x∂y = k² u for a wave of wavenumber k) that term turns the velocity by the angle
+  k² dx dy / 9: the surface of a wave travelling +x then rises a little ahead of its time and
+  the wave grows, one travelling −x decays (``validation/direction_bias.py``). With the
+  cross moment removed the vertex values carry no such turn. On a wall vertex the normal
 component is then set to the wall's normal velocity (0 on fixed walls, the paddle velocity on a
 wavemaker): free slip, so particles neither cross walls nor lag behind a moving one. Where two
 walls of different direction meet (a corner) both normal components are imposed. Open
@@ -19,26 +33,162 @@ import numpy as np
 import scipy.sparse as sp
 
 
+AVERAGINGS = ("area", "moments", "moments_inside")
+
+
+def averaging_weights(mesh, averaging: str = "area") -> sp.csr_matrix:
+    """The geometric weights w_vc (n_nodes, n_cells), not normalised (see the module doc)."""
+    if averaging not in ("area", "moments"):
+        raise ValueError(f"vertex averaging weights {averaging!r}: use 'area' or 'moments'")
+    tri, nodes = mesh.triangles, mesh.nodes
+    nc, nv = tri.shape[0], nodes.shape[0]
+    rows = tri.ravel()
+    cols = np.repeat(np.arange(nc), 3)
+    a = mesh.areas[cols]
+    w = a
+    if averaging == "moments":
+        per = np.bincount(rows, minlength=nv)
+        h = np.sqrt(np.bincount(rows, weights=a, minlength=nv) / np.maximum(per, 1))
+        d = (mesh.centroids[cols] - nodes[rows]) / h[rows][:, None]   # O(1) offsets
+        f = np.column_stack([np.ones_like(a), d[:, 0], d[:, 1], d[:, 0] * d[:, 1]])
+        inner = np.ones(nv, dtype=bool)
+        inner[mesh.boundary_edges.ravel()] = False
+        inner &= per >= 4
+        M = np.empty((nv, 4, 4))
+        r = np.empty((nv, 4))
+        for i in range(4):
+            r[:, i] = -np.bincount(rows, weights=a * f[:, i], minlength=nv)
+            for j in range(i, 4):
+                M[:, i, j] = M[:, j, i] = np.bincount(rows, weights=a * f[:, i] * f[:, j],
+                                                      minlength=nv)
+        r[:, 0] = 0.0                          # Σ w = Σ A: only the moments change
+        beta = np.zeros((nv, 4))
+        Mi = M[inner]
+        good = np.abs(np.linalg.det(Mi)) > 1e-12 * np.einsum("ijj->i", Mi) ** 4
+        idx = np.flatnonzero(inner)[good]
+        beta[idx] = np.linalg.solve(M[idx], r[idx][..., None])[..., 0]
+        w = a * (1.0 + np.einsum("ij,ij->i", f, beta[rows]))
+        bad = np.bincount(rows, weights=(w <= 1e-3 * a).astype(float), minlength=nv) > 0
+        w = np.where(bad[rows], a, w)
+    return sp.csr_matrix((w, (rows, cols)), shape=(nv, nc))
+
+
 class VertexAverager:
-    def __init__(self, mesh, is_open: np.ndarray):
+    def __init__(self, mesh, is_open: np.ndarray, averaging: str = "area"):
         self.mesh = mesh
         self.is_open = np.asarray(is_open, dtype=bool)
-        nc, nv = mesh.n_cells, mesh.n_nodes
-        rows = mesh.triangles.ravel()
-        cols = np.repeat(np.arange(nc), 3)
-        self._incidence = sp.csr_matrix((np.ones(3 * nc), (rows, cols)), shape=(nv, nc))
+        if averaging not in AVERAGINGS:
+            raise ValueError(f"transfer.vertex_averaging = {averaging!r}: use one of "
+                             f"{', '.join(repr(a) for a in AVERAGINGS)}")
+        self.averaging = averaging
         self.node_wall: tuple[int, np.ndarray] | None = None
         self.refresh_geometry()
 
     def refresh_geometry(self, constraints: bool = True) -> None:
         """After the nodes move. ``constraints=False`` keeps the wall normals (a piston that
-        stays vertical does not turn any boundary)."""
+        stays vertical does not turn any boundary) and, for the moment weights, their factors
+        w / A from the start (a piston's stretch scales x, which leaves them unchanged for
+        every vertex whose cells all stretch alike; solving them again costs 0.2 s for
+        100 000 cells, too much for every step)."""
         m = self.mesh
-        W = self._incidence @ sp.diags(m.areas)
-        w = np.asarray(W.sum(axis=1)).ravel()
-        self._avg = (sp.diags(1.0 / w) @ W).tocsr()
+        Wa = averaging_weights(m, "area")
+        if not hasattr(self, "_perm"):
+            # the fixed sparsity: each entry's row, and the permutation that transposes it
+            self._rows = np.repeat(np.arange(m.n_nodes), np.diff(Wa.indptr))
+            tag = Wa.copy()
+            tag.data = np.arange(1, Wa.nnz + 1, dtype=float)
+            tag_T = tag.T.tocsr()
+            self._perm = tag_T.data.astype(np.int64) - 1
+            self._T_indices, self._T_indptr = tag_T.indices, tag_T.indptr
+            self._factor = np.ones(Wa.nnz)
+            self._inside = np.ones(m.n_nodes, dtype=bool)
+        if self.averaging != "area" and constraints:
+            Wm = averaging_weights(m, "moments")
+            assert np.array_equal(Wm.indices, Wa.indices)
+            self._factor = Wm.data / Wa.data
+        self._area_data = Wa.data
+        self._pattern = Wa
+        self._rebuild()
         if constraints:
             self._build_constraints()
+
+    def update_phase(self, water_fraction: np.ndarray) -> None:
+        """'moments_inside': the moment weights at vertices whose cells are all water
+        (φ_c > 0.99) or all air (φ_c < 0.01), area weights where the surface is near."""
+        if self.averaging != "moments_inside":
+            return
+        nv = self.mesh.n_nodes
+        tri = self.mesh.triangles
+        lo = np.full(nv, np.inf)
+        hi = np.full(nv, -np.inf)
+        phi = np.repeat(water_fraction, 3)
+        np.minimum.at(lo, tri.ravel(), phi)
+        np.maximum.at(hi, tri.ravel(), phi)
+        inside = (lo > 0.99) | (hi < 0.01)
+        if not np.array_equal(inside, self._inside):
+            self._inside = inside
+            self._rebuild()
+
+    centre_mass = False
+
+    def _centred(self, cell_rho: np.ndarray) -> sp.csr_matrix:
+        """Mass weights ρ_c A_c (1 + β·f), f = (1, δx, δx δy), per vertex with Σ w δx = 0 and
+        Σ w δx δy = 0: at the free surface the water's cells lie on one side of the vertex,
+        and on one-diagonal meshes their centroids are off to one side in x too (−2 dx / 9
+        below the vertex on right diagonals); this removes that x offset. Cached per ρ."""
+        hit = getattr(self, "_centred_cache", None)
+        if hit is not None and hit[0] is cell_rho:
+            return hit[1]
+        m = self.mesh
+        W = self._pattern
+        rows, cols = self._rows, W.indices
+        a = self._area_data * cell_rho[cols]
+        d = (m.centroids[cols] - m.nodes[rows]) / np.sqrt(m.areas[cols])[:, None]
+        f = np.column_stack([np.ones_like(a), d[:, 0], d[:, 0] * d[:, 1]])
+        nv = m.n_nodes
+        M = np.empty((nv, 3, 3))
+        r = np.empty((nv, 3))
+        for i in range(3):
+            r[:, i] = -np.bincount(rows, weights=a * f[:, i], minlength=nv)
+            for j in range(i, 3):
+                M[:, i, j] = M[:, j, i] = np.bincount(rows, weights=a * f[:, i] * f[:, j],
+                                                      minlength=nv)
+        r[:, 0] = 0.0
+        ok = np.abs(np.linalg.det(M)) > 1e-9 * np.einsum("ijj->i", M) ** 3
+        beta = np.zeros((nv, 3))
+        beta[ok] = np.linalg.solve(M[ok], r[ok][..., None])[..., 0]
+        w = a * (1.0 + np.einsum("ij,ij->i", f, beta[rows]))
+        bad = np.bincount(rows, weights=(w <= 1e-3 * a).astype(float), minlength=nv) > 0
+        w = np.where(bad[rows], a, w)
+        s = np.bincount(rows, weights=w, minlength=nv)
+        A = W.copy()
+        A.data = w / s[rows]
+        self._centred_cache = (cell_rho, A)
+        return A
+
+    def _rebuild(self) -> None:
+        f = self._factor if self.averaging == "moments" else np.where(
+            self._inside[self._rows], self._factor, 1.0)
+        data = self._area_data * f
+        W = self._pattern.copy()
+        W.data = data
+        self._weights = W
+        w = np.bincount(self._rows, weights=data, minlength=self.mesh.n_nodes)
+        A = W.copy()
+        A.data = data / w[self._rows]
+        self._avg = A
+        self._avg_T = sp.csr_matrix((A.data[self._perm], self._T_indices, self._T_indptr),
+                                    shape=(A.shape[1], A.shape[0]))
+
+    @property
+    def matrix(self) -> sp.csr_matrix:
+        """(n_nodes, n_cells): vertex value = matrix @ cell values (wall conditions aside)."""
+        return self._avg
+
+    @property
+    def matrix_T(self) -> sp.csr_matrix:
+        """Its transpose (the particle → mesh transfer that is the interpolant's adjoint)."""
+        return self._avg_T
 
     def _build_constraints(self) -> None:
         m = self.mesh
@@ -101,9 +251,12 @@ class VertexAverager:
         ``moving_wall=False`` ignores ``node_wall`` (walls at rest, for the shift)."""
         if cell_rho is None:
             vu = self._avg @ cell_u
+        elif self.centre_mass:
+            W = self._centred(cell_rho)
+            vu = W @ cell_u
         else:
-            m = self.mesh.areas * cell_rho
-            vu = (self._incidence @ (m[:, None] * cell_u)) / (self._incidence @ m)[:, None]
+            vu = ((self._weights @ (cell_rho[:, None] * cell_u))
+                  / (self._weights @ cell_rho)[:, None])
         nw = self.node_wall if moving_wall else None
         if self.one_nodes.size:
             n = self.one_normal
