@@ -170,3 +170,19 @@ def test_reduced_standing_wave_adjoint_transfers_never_gain_energy(tmp_path, sch
     assert np.max(e["total"]) < 1.01
     assert 0.85 < e["total"][i2] < 1.0
     assert abs(s["period_measured"] / T - 1) < 0.04
+
+
+def test_tank_at_rest_moments_inside_stirs_no_more_than_area():
+    """transfer.vertex_averaging = 'moments_inside' changes the weights only at vertices inside
+    one fluid, so the tank at rest (previous test) must not stir more. Measured after 20 steps,
+    water / air maxima (m/s): area 0.084 / 0.215, moments_inside the same to 1e-3."""
+    out = {}
+    for averaging in ("area", "moments_inside"):
+        m = rest_tank(1.0, True, scheme={"transfer": {"vertex_averaging": averaging}})
+        water = m.particles.phase == WATER
+        for _ in range(20):
+            m.step(0.005)
+        speed = np.linalg.norm(m.particles.vel, axis=1)
+        out[averaging] = (speed[water].max(), speed[~water].max())
+    assert out["moments_inside"][0] < 1.1 * out["area"][0] + 1e-3
+    assert out["moments_inside"][1] < 1.1 * out["area"][1] + 1e-3

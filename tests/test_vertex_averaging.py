@@ -177,3 +177,24 @@ def test_unknown_averaging_is_refused():
     m = rectangle_mesh(L, H, NX, NY)
     with pytest.raises(ValueError, match="vertex_averaging = 'volume'"):
         VertexAverager(m, np.zeros(4, bool), "volume")
+
+
+def test_moments_inside_switches_by_phase():
+    """'moments_inside': the moment weights at vertices whose cells are all water or all air,
+    the area weights at a vertex with any cell of the surface (0.01 ≤ φ ≤ 0.99)."""
+    m = rectangle_mesh(L, H, NX, NY, "right")
+    av = VertexAverager(m, np.zeros(4, bool), "moments_inside")
+    Wa = VertexAverager(m, np.zeros(4, bool), "area").matrix.toarray()
+    Wm = VertexAverager(m, np.zeros(4, bool), "moments").matrix.toarray()
+    phi = (m.centroids[:, 1] < 0.5).astype(float)        # water below, air above
+    phi[np.abs(m.centroids[:, 1] - 0.5) < 0.5 * H / NY] = 0.5   # the row 0.4–0.6: mixed
+    av.update_phase(phi)
+    got = av.matrix.toarray()
+    tri = m.triangles
+    for v in interior(m):
+        cells = np.flatnonzero((tri == v).any(axis=1))
+        pure = phi[cells].min() > 0.99 or phi[cells].max() < 0.01
+        np.testing.assert_allclose(got[v], (Wm if pure else Wa)[v], rtol=1e-12, atol=1e-15)
+    assert not np.allclose(Wm[interior(m)], Wa[interior(m)])   # the two choices differ
+    np.testing.assert_allclose(av.matrix_T.toarray(), got.T, rtol=0, atol=0)
+    np.testing.assert_allclose(got.sum(axis=1), 1.0, rtol=1e-12)

@@ -84,9 +84,10 @@ VARIANTS = {
     "xpic_shift_tangential": ["transfer.scheme=xpic_adjoint",
                               "solver.projection_weighting=mass", "particles.shift_time=0.1",
                               "particles.shift_surface=tangential"],
-    # xpic_shift with the vertex averaging that removes the diagonal's cross moment
-    "xpic_shift_moments": ["transfer.scheme=xpic_adjoint", "solver.projection_weighting=mass",
-                           "particles.shift_time=0.1", "transfer.vertex_averaging=moments"],
+    # xpic_shift with the moment-corrected vertex averaging away from the surface
+    "xpic_shift_moments_inside": ["transfer.scheme=xpic_adjoint",
+                                  "solver.projection_weighting=mass", "particles.shift_time=0.1",
+                                  "transfer.vertex_averaging=moments_inside"],
 }
 LEVELS = {
     "coarse": (20, 10, 0.08, 0.004),

@@ -67,12 +67,10 @@ VARIANTS = {
     # triangle, the energy doubled by 2.9 s and mesh.diagonal = 'crossed' now refuses them)
     "refine_1.5_crossed": ["mesh.nx=60", "mesh.ny=30", "mesh.diagonal='crossed'",
                            "particles.spacing=0.0058823529"],
-    # refine_1.5 with the vertex averaging that removes the diagonal's cross moment
-    "refine_1.5_moments": ["mesh.nx=60", "mesh.ny=30", "particles.spacing=0.008333333333333333",
-                           "transfer.vertex_averaging='moments'"],
-    "refine_2_moments": ["mesh.nx=80", "mesh.ny=40", "particles.spacing=0.00625",
-                         "transfer.vertex_averaging='moments'"],
-    "defaults_moments": ["transfer.vertex_averaging='moments'"],
+    # refine_1.5 with the moment-corrected vertex averaging away from the surface
+    "refine_1.5_moments_inside": ["mesh.nx=60", "mesh.ny=30",
+                                  "particles.spacing=0.008333333333333333",
+                                  "transfer.vertex_averaging='moments_inside'"],
     # irregular_jonswap's cells (0.077 m × 0.05 m, 0.8 m high) at a = Hs / 2: kd = 1 and the
     # 0.7 Hz component (wavelength 2.645 m), where that sea gains energy along the flume
     "irr_kd1": ["domain.height=0.8", "mesh.ny=16", "mesh.nx=41", "initial.amplitude=0.02"],

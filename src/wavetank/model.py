@@ -113,11 +113,10 @@ class Model:
         self.projector = GradientProjector(mesh, self.pressure_solver.pattern,
                                            ordering=self.pressure_solver.ordering)
         self.averager = VertexAverager(mesh, self.is_open, vertex_averaging)
-        if vertex_weighting not in ("area", "mass", "mass_centred"):
-            raise ValueError(f"transfer.vertex_weighting = {vertex_weighting!r}: use 'area', "
-                             "'mass' or 'mass_centred'")
-        self.vertex_mass_weighted = vertex_weighting in ("mass", "mass_centred")
-        self.averager.centre_mass = vertex_weighting == "mass_centred"
+        if vertex_weighting not in ("area", "mass"):
+            raise ValueError(f"transfer.vertex_weighting = {vertex_weighting!r}: use 'area' or "
+                             "'mass'")
+        self.vertex_mass_weighted = vertex_weighting == "mass"
         self.wall_velocity = np.zeros((len(mesh.boundary_names), 2))
         if hasattr(transfer, "bind"):
             transfer.bind(self.averager, self.wall_velocity)

@@ -205,20 +205,25 @@ class Transfer(_Table):
         "mass", description="pic_flip's P0 velocity fit: 'mass' (ρ-weighted: cell momentum / "
         "cell mass) or 'unweighted' (Eq. 5 as printed, for reproduction); the adjoint "
         "transfers are always mass weighted")
-    vertex_weighting: Literal["area", "mass", "mass_centred"] = Field(
+    vertex_weighting: Literal["area", "mass"] = Field(
         "area", description="cell → vertex averaging of the interpolant (Fig. 1b): 'area' or "
         "'mass' (ρ A weighted: a surface vertex takes the water's velocity, not the mean of "
         "water and air). Measured on Table 1 (4 periods): with Eq. 5 it cuts the energy loss "
         "from 90% to 46% (the paper reports 40%); with the mass fit it turns a 0.2% gain into "
         "a 37% gain, so 'area' stays the default")
-    vertex_averaging: Literal["area", "moments", "moments_inside"] = Field(
+    vertex_averaging: Literal["area", "moments_inside"] = Field(
         "area", description="the geometric weights of that averaging: 'area' (the paper's) or "
-        "'moments' (area weights corrected so that the cell centroids about each interior "
-        "vertex have no first moment and no cross moment: on a structured mesh with all "
-        "rectangles split along one diagonal the area mean turns a wave's velocity by "
-        "k² dx dy / 9, which grows waves travelling one way and damps the other), or "
-        "'moments_inside' (the moment weights only at vertices whose cells are all water or "
-        "all air, the area weights next to the surface)")
+        "'moments_inside' (at vertices whose cells are all water or all air, the area weights "
+        "corrected so that the cell centroids have no first moment and no cross moment; the "
+        "area weights next to the surface). On a structured mesh with every rectangle split "
+        "along one diagonal the area mean turns a wave's velocity by k² dx dy / 9, which grows "
+        "waves travelling one way and damps the other; 'moments_inside' removes that turn "
+        "inside the water. Measured (validation/direction_bias.py, kd = 2, 1.5×): it cuts a "
+        "wave packet's direction bias from 3.2% to 2.0% per wavelength, but not the sweep "
+        "flume's (7.8% both ways), whose bias comes from the surface, and the 1.5× standing "
+        "wave then gains 0.1% per period (area: loses 0.46%); the same weights at the "
+        "surface vertices too removed the packet's bias and made the surface layer crowd and "
+        "the packet's energy grow 2.5 times in 10 periods, so they are not offered")
 
 
 class Solver(_Table):

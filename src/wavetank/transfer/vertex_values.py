@@ -16,7 +16,18 @@ velocity rather than the mean of water and air. The geometric weights w_c (``ave
   ∂²v/∂x∂y = k² u for a wave of wavenumber k) that term turns the velocity by the angle
   k² dx dy / 9: the surface of a wave travelling +x then rises a little ahead of its time and
   the wave grows, one travelling −x decays (``validation/direction_bias.py``). With the
-  cross moment removed the vertex values carry no such turn. On a wall vertex the normal
+  cross moment removed the vertex values carry no such turn (measured: the turn of a potential
+  wave's centroid values falls from k² dx dy / 9 to under 2% of it, ``tests/
+  test_vertex_averaging.py``). Not offered to cases: at the free surface these weights made
+  a wave packet's surface layer crowd (1.18 times its seeded packing) and its energy grow
+  2.5 times in 10 periods.
+* ``"moments_inside"``: the moment weights at vertices whose cells are all water or all air
+  (``update_phase``, each step, from the cells' water fraction), the area weights at vertices
+  next to the surface. Stable; it removes the interior part of the bias only (a kd = 2 packet
+  at 1.5×: 3.2% → 2.0% per wavelength between the two directions; the sweep flume's 7.8% is
+  unchanged, so most of that is made at the surface).
+
+On a wall vertex the normal
 component is then set to the wall's normal velocity (0 on fixed walls, the paddle velocity on a
 wavemaker): free slip, so particles neither cross walls nor lag behind a moving one. Where two
 walls of different direction meet (a corner) both normal components are imposed. Open
@@ -129,43 +140,6 @@ class VertexAverager:
             self._inside = inside
             self._rebuild()
 
-    centre_mass = False
-
-    def _centred(self, cell_rho: np.ndarray) -> sp.csr_matrix:
-        """Mass weights ρ_c A_c (1 + β·f), f = (1, δx, δx δy), per vertex with Σ w δx = 0 and
-        Σ w δx δy = 0: at the free surface the water's cells lie on one side of the vertex,
-        and on one-diagonal meshes their centroids are off to one side in x too (−2 dx / 9
-        below the vertex on right diagonals); this removes that x offset. Cached per ρ."""
-        hit = getattr(self, "_centred_cache", None)
-        if hit is not None and hit[0] is cell_rho:
-            return hit[1]
-        m = self.mesh
-        W = self._pattern
-        rows, cols = self._rows, W.indices
-        a = self._area_data * cell_rho[cols]
-        d = (m.centroids[cols] - m.nodes[rows]) / np.sqrt(m.areas[cols])[:, None]
-        f = np.column_stack([np.ones_like(a), d[:, 0], d[:, 0] * d[:, 1]])
-        nv = m.n_nodes
-        M = np.empty((nv, 3, 3))
-        r = np.empty((nv, 3))
-        for i in range(3):
-            r[:, i] = -np.bincount(rows, weights=a * f[:, i], minlength=nv)
-            for j in range(i, 3):
-                M[:, i, j] = M[:, j, i] = np.bincount(rows, weights=a * f[:, i] * f[:, j],
-                                                      minlength=nv)
-        r[:, 0] = 0.0
-        ok = np.abs(np.linalg.det(M)) > 1e-9 * np.einsum("ijj->i", M) ** 3
-        beta = np.zeros((nv, 3))
-        beta[ok] = np.linalg.solve(M[ok], r[ok][..., None])[..., 0]
-        w = a * (1.0 + np.einsum("ij,ij->i", f, beta[rows]))
-        bad = np.bincount(rows, weights=(w <= 1e-3 * a).astype(float), minlength=nv) > 0
-        w = np.where(bad[rows], a, w)
-        s = np.bincount(rows, weights=w, minlength=nv)
-        A = W.copy()
-        A.data = w / s[rows]
-        self._centred_cache = (cell_rho, A)
-        return A
-
     def _rebuild(self) -> None:
         f = self._factor if self.averaging == "moments" else np.where(
             self._inside[self._rows], self._factor, 1.0)
@@ -251,9 +225,6 @@ class VertexAverager:
         ``moving_wall=False`` ignores ``node_wall`` (walls at rest, for the shift)."""
         if cell_rho is None:
             vu = self._avg @ cell_u
-        elif self.centre_mass:
-            W = self._centred(cell_rho)
-            vu = W @ cell_u
         else:
             vu = ((self._weights @ (cell_rho[:, None] * cell_u))
                   / (self._weights @ cell_rho)[:, None])
