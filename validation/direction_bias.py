@@ -86,12 +86,6 @@ def packet_case(kd: float, refine: float = 1.5, depth: float = 0.5, g: float = 9
 
 def start_packet(model, case, kd: float, direction: int, sigma_wavelengths: float = 0.75):
     """Relabel the seeded lattice below η as water and set linear theory's velocities."""
-    front = float(xc[-1]) + 2.0 * direction * info["sigma"]
-    if status == "completed" and not 0.0 < front < case.domain.length:
-        status = "reached_wall"
-        reason = (f"the packet's front (centre + 2 sigma = {front:.2f} m) reached the wall at "
-                  f"{'x = L' if direction > 0 else 'x = 0'}: the figures include its "
-                  "reflection; give it more --wavelengths or fewer --periods")
     p = model.particles
     d = case.initial.depth
     k = kd / d
@@ -174,14 +168,14 @@ def run(kd: float, direction: int, overrides, refine: float, sample: float,
     ratio = float(Es[-1] / Es[i0])
     travel = float(xs[-1] - xs[i0])
     rate = ratio ** (info["wavelength"] / (2.0 * abs(travel))) if travel else float("nan")
-    # the water's packing in the layer 3 cm under the still surface (1 = as seeded): the
-    # particle shift and volume correction should keep it there
     front = float(xc[-1]) + 2.0 * direction * info["sigma"]
     if status == "completed" and not 0.0 < front < case.domain.length:
         status = "reached_wall"
         reason = (f"the packet's front (centre + 2 sigma = {front:.2f} m) reached the wall at "
                   f"{'x = L' if direction > 0 else 'x = 0'}: the figures include its "
                   "reflection; give it more --wavelengths or fewer --periods")
+    # the water's packing in the layer 3 cm under the still surface (1 = as seeded): the
+    # particle shift and volume correction should keep it there
     p = model.particles
     d = case.initial.depth
     lay = (p.phase == WATER) & (p.pos[:, 1] > d - 0.05) & (p.pos[:, 1] < d - 0.02)
