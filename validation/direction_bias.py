@@ -58,7 +58,7 @@ from wave_trains import _sweep_nx, _sweep_row_height, _sweep_wave_height  # noqa
 
 
 def packet_case(kd: float, refine: float = 1.5, depth: float = 0.5, g: float = 9.81,
-                wavelengths: float = 6.0, periods: float = 4.0, per_height: float = 4.0) -> dict:
+                wavelengths: float = 7.0, periods: float = 4.0, per_height: float = 4.0) -> dict:
     """The base case as a dict: the sweep's resolution rule at ``refine``, a tank of
     ``wavelengths`` λ, run for ``periods`` T."""
     k = kd / depth
@@ -131,7 +131,7 @@ def wave_energy(model, case) -> tuple[float, float, float]:
 
 
 def run(kd: float, direction: int, overrides, refine: float, sample: float,
-        periods: float, wavelengths: float = 6.0) -> dict:
+        periods: float, wavelengths: float = 7.0) -> dict:
     data = packet_case(kd, refine, periods=periods, wavelengths=wavelengths)
     case = case_from_dict(apply_overrides(data, overrides), "<packet>")
     model = build_model(case)
@@ -205,8 +205,10 @@ def main(argv=None) -> int:
     ap.add_argument("--refine", type=float, default=1.5)
     ap.add_argument("--periods", type=float, default=4.0)
     ap.add_argument("--sample", type=float, default=0.01)
-    ap.add_argument("--wavelengths", type=float, default=6.0,
-                    help="the tank's length in wavelengths (6 leaves room for 4 periods)")
+    ap.add_argument("--wavelengths", type=float, default=7.0,
+                    help="the tank's length in wavelengths (7: the front, centre + 2 sigma, stays "
+                    "clear of the wall for 4 periods; the runs in direction_bias.json used 6, "
+                    "where it just reaches it at the end)")
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     ap.add_argument("--tag", required=True)
     ap.add_argument("--report", type=Path,
