@@ -129,13 +129,12 @@ class VertexAverager:
         if self.averaging != "moments_inside":
             return
         nv = self.mesh.n_nodes
-        tri = self.mesh.triangles
-        lo = np.full(nv, np.inf)
-        hi = np.full(nv, -np.inf)
-        phi = np.repeat(water_fraction, 3)
-        np.minimum.at(lo, tri.ravel(), phi)
-        np.maximum.at(hi, tri.ravel(), phi)
-        inside = (lo > 0.99) | (hi < 0.01)
+        around = self.mesh.triangles.ravel()
+        not_water = np.bincount(around, weights=np.repeat(water_fraction <= 0.99, 3),
+                                minlength=nv)
+        not_air = np.bincount(around, weights=np.repeat(water_fraction >= 0.01, 3),
+                              minlength=nv)
+        inside = (not_water == 0) | (not_air == 0)
         if not np.array_equal(inside, self._inside):
             self._inside = inside
             self._rebuild()
