@@ -220,7 +220,7 @@ class Transfer(_Table):
         "waves travelling one way and damps the other; 'moments_inside' removes that turn "
         "inside the water. Measured (validation/direction_bias.py, kd = 2, 1.5×): it cuts a "
         "wave packet's direction bias from 3.2% to 2.0% per wavelength, but not the sweep "
-        "flume's (7.8% both ways), whose bias comes from the surface, and the 1.5× standing "
+        "flume's (7.8% per wavelength between the two splits, unchanged), and the 1.5× standing "
         "wave then gains 0.1% per period (area: loses 0.46%); the same weights at the "
         "surface vertices too removed the packet's bias and made the surface layer crowd and "
         "the packet's energy grow 2.5 times in 10 periods, so they are not offered")
