@@ -209,19 +209,17 @@ class Model:
             t0 = tm.add("sort", t0)
         # 2. particle → mesh (P0 means)
         f = self.transfer.to_mesh(parts, mesh)
-        if self.averager.averaging == "moments_inside":
-            self.averager.update_phase(np.clip((f.rho - self.rho_air)
-                                               / (self.rho_water - self.rho_air), 0.0, 1.0))
+        # the cells' water fraction, for the averaging's phase switch and the shift's surface
+        phi = np.clip((f.rho - self.rho_air) / (self.rho_water - self.rho_air), 0.0, 1.0)
+        self.averager.update_phase(phi)
         t0 = tm.add("to_mesh", t0)
         # 2b. particle shifting: the displacement that spreads crowded particles out, from the
         # start-of-step P1 counts; added to the advection in step 9 (positions only)
         shift = None
         if self.shifter is not None:
             counts = f.p1_count if f.p1_count is not None else self.shifter.counts(parts)
-            phi = None
-            if self.shifter.surface in ("tangential", "water"):
-                phi = np.clip((f.rho - self.rho_air) / (self.rho_water - self.rho_air), 0.0, 1.0)
-            shift = self.shifter.displacement(counts, dt, phi)
+            shift = self.shifter.displacement(
+                counts, dt, phi if self.shifter.surface in ("tangential", "water") else None)
             t0 = tm.add("shift", t0)
         if hasattr(self.wavemaker, "observe"):
             # active absorption: η at the paddle now sets the correction for this step's end

@@ -25,7 +25,7 @@ velocity rather than the mean of water and air. The geometric weights w_c (``ave
   (``update_phase``, each step, from the cells' water fraction), the area weights at vertices
   next to the surface. Stable; it removes the interior part of the bias only (a kd = 2 packet
   at 1.5×: 3.2% → 2.0% per wavelength between the two directions; the sweep flume's 7.8% is
-  unchanged, so most of that is made at the surface).
+  unchanged, so that is not made by the interior cross moment).
 
 On a wall vertex the normal
 component is then set to the wall's normal velocity (0 on fixed walls, the paddle velocity on a
