@@ -82,3 +82,28 @@ def test_bench_quick_writes_expected_json(tmp_path):
         assert _positive(js["warm"][key]), key
     assert js["kernels"] and isinstance(js["all_kernels_cached"], bool)
     assert "advect_rk3" in " ".join(js["kernels"])
+
+
+def test_switching_cost_writes_its_entry(tmp_path):
+    """benchmarks/switching_cost.py on a tiny piston flume: its entry, both variants, the
+    switch's phase on the switching one only (shape only; no timing threshold)."""
+    spec = importlib.util.spec_from_file_location(
+        "wavetank_switching_cost", RUN_PY.parent / "switching_cost.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    out = tmp_path / "bench.json"
+    out.write_text(json.dumps({"other": 1}))
+    mod.main(["--case", str(RUN_PY.parents[1] / "cases" / "solitary_flat_h020.toml"),
+              "--steps", "6", "--warmup", "1", "--reps", "1", "--bench", str(out),
+              "--set", "mesh.nx=60", "--set", "mesh.ny=6", "--set", "particles.spacing=0.04",
+              "--set", "time.dt=0.004", "--set", "mesh.switch_steps=3",
+              "--set", "output.profile_times=[]"])
+    d = json.loads(out.read_text())
+    assert d["other"] == 1
+    v = d["switching_cost"]["variants"]
+    assert set(v) == {"right", "switching"}
+    assert v["right"]["ratio_to_right"] == 1.0
+    for r in v.values():
+        assert _positive(r["ms_per_step"]) and _positive(r["build_seconds"])
+    assert "switch_mesh" in v["switching"]["phases_ms"]
+    assert "switch_mesh" not in v["right"]["phases_ms"]

@@ -5,7 +5,8 @@ set-up mirrored (the packet sent −x on the left split, the mirror image of +x 
 split) gives the same figure to 0.005 per wavelength (measured 0.9655 and 0.9648); and the
 mesh's known direction bias is there and pinned: on the right split +x and −x differ by
 0.038 per wavelength at these rules (README, "Which operator makes the bias"), so a change
-that removes it or makes it worse shows."""
+that removes it or makes it worse shows; with the two splits taking turns
+(mesh.diagonal = "switching") it cancels."""
 from __future__ import annotations
 
 import sys
@@ -22,7 +23,9 @@ SMALL = dict(refine=0.75, sample=0.01, periods=3.0, wavelengths=5.0)
 @pytest.fixture(scope="module")
 def packets():
     return {"right+x": run(2.0, 1, [], **SMALL), "right-x": run(2.0, -1, [], **SMALL),
-            "left-x": run(2.0, -1, ["mesh.diagonal=left"], **SMALL)}
+            "left-x": run(2.0, -1, ["mesh.diagonal=left"], **SMALL),
+            "switching+x": run(2.0, 1, ["mesh.diagonal=switching"], **SMALL),
+            "switching-x": run(2.0, -1, ["mesh.diagonal=switching"], **SMALL)}
 
 
 def test_packet_travels_at_the_group_velocity(packets):
@@ -49,3 +52,13 @@ def test_direction_bias_of_the_right_split_is_pinned(packets):
     bias = (packets["right+x"]["amplitude_rate_per_wavelength"]
             - packets["right-x"]["amplitude_rate_per_wavelength"])
     assert 0.02 < bias < 0.06
+
+
+def test_switching_diagonals_cancel_the_bias(packets):
+    """mesh.diagonal = "switching" (200 steps on each split in turn, 12 switches here): the
+    two directions agree where the right split's differ by 0.038, and their mean is the mean
+    of the right split's two (the switches themselves cost little)."""
+    r = {k: packets[k]["amplitude_rate_per_wavelength"] for k in packets}
+    assert abs(r["switching+x"] - r["switching-x"]) < 0.01
+    mean_right = 0.5 * (r["right+x"] + r["right-x"])
+    assert 0.5 * (r["switching+x"] + r["switching-x"]) == pytest.approx(mean_right, abs=0.01)

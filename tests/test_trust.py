@@ -63,7 +63,8 @@ FLAP_ABSORBING = ["domain.length=6.0", "mesh.nx=60", "mesh.ny=8", "particles.spa
 
 @pytest.mark.parametrize("which", ["closed_fixed", "closed_adaptive", "solitary",
                                    "flap_absorbing", "tangential_slow_shift",
-                                   "solitary_xpic_shift"])
+                                   "solitary_xpic_shift", "solitary_switching",
+                                   "flap_switching"])
 def test_restart_continues_bit_for_bit(tmp_path, which):
     # solitary_xpic_shift: the adjoint XPIC transfer, the ρ-weighted Eq. 12 and particle
     # shifting, whose matrix is refactorised as the piston moves the mesh
@@ -78,7 +79,15 @@ def test_restart_continues_bit_for_bit(tmp_path, which):
                       "particles.shift_surface=tangential", "particles.shift_slow_time=1.0"]),
                   "solitary_xpic_shift": (SOLITARY, SOLITARY_SMALL + [
                       "transfer.scheme=xpic_adjoint", "solver.projection_weighting=mass",
-                      "particles.shift_time=0.1"])}[which]
+                      "particles.shift_time=0.1"]),
+                  # the diagonals taking turns: the checkpoint (step 150) falls on the second
+                  # triangulation, the first one left where the paddle was at step 100
+                  "solitary_switching": (SOLITARY, SOLITARY_SMALL + [
+                      "mesh.diagonal=switching", "mesh.switch_steps=100"]),
+                  # a flap rebuilds its operators at every move: both triangulations' must be
+                  # restored (checkpoint at step 75, the first left at step 50)
+                  "flap_switching": ("cases/regular_intermediate.toml", FLAP_ABSORBING + [
+                      "mesh.diagonal=switching", "mesh.switch_steps=50"])}[which]
     over = over + ["checkpoint.interval=0.3", "checkpoint.keep=10"]
     a = tmp_path / "straight"
     sa = run(path, over, a)

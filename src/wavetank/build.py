@@ -18,7 +18,10 @@ def bed_profile(case: Case):
     return case.bed.profile() if case.bed is not None else None
 
 
-def build_mesh(case: Case):
+def build_mesh(case: Case, diagonal: str | None = None):
+    """The case's mesh. ``mesh.diagonal = "switching"`` gives its first triangulation (right
+    diagonals); ``diagonal`` overrides the case's (the builder asks for "left" for the
+    second)."""
     m = case.mesh
     if m.kind == "structured":
         ys = None
@@ -28,8 +31,9 @@ def build_mesh(case: Case):
             ys = graded_rows(case.domain.height, m.ny, case.initial.depth, m.size_surface,
                              m.surface_band if m.surface_band is not None
                              else 0.25 * case.domain.height)
-        return rectangle_mesh(case.domain.length, case.domain.height, m.nx, m.ny, m.diagonal,
-                              ys=ys)
+        diagonal = diagonal or m.diagonal
+        return rectangle_mesh(case.domain.length, case.domain.height, m.nx, m.ny,
+                              "right" if diagonal == "switching" else diagonal, ys=ys)
     if m.kind == "gmsh":
         return _gmsh_mesh(case)
     from .mesh import MeshError, read_mesh
@@ -167,7 +171,10 @@ def build_model(case: Case, mesh=None) -> Model:
                   shift_slow_time=case.particles.shift_slow_time,
                   shift_carry_velocity=case.particles.shift_carry_velocity,
                   rho_water=case.fluid.rho_water,
-                  projection_weighting=case.solver.projection_weighting)
+                  projection_weighting=case.solver.projection_weighting,
+                  switch_mesh=build_mesh(case, "left") if case.mesh.kind == "structured"
+                  and case.mesh.diagonal == "switching" else None,
+                  switch_steps=case.mesh.switch_steps)
     if motion is not None:
         wm = case.wavemaker
         if wm.active_absorption:
@@ -183,7 +190,7 @@ def build_model(case: Case, mesh=None) -> Model:
 
             hinge = dict(hinge_y=case.initial.depth - _hinge_depth(case),
                          still_level=case.initial.depth) if wm.kind == "flap" else {}
-            model.stretch = PistonStretch(mesh, zone_length=wm.zone_length, **hinge)
+            model.set_stretch(lambda m: PistonStretch(m, zone_length=wm.zone_length, **hinge))
         model.stretch.check_bed_flat(mesh.tag("bed") if "bed" in mesh.boundary_names else None)
         t = np.linspace(case.time.start, case.time.end, 20001)
         X = np.asarray(motion.position(t), dtype=float)

@@ -42,7 +42,7 @@ from .mesh.moving import PistonStretch
 from .particles import Particles
 from .particles.kernels.advect import advect_rk3, advect_rk3_shifted, advect_rk3_shifted_carry
 from .particles.kernels.health import first_non_finite
-from .particles.kernels.locate import brute_force_locate
+from .particles.kernels.locate import FOUND, brute_force_locate, locate_all
 from .particles.reseed import reseed_air
 from .particles.shifting import ParticleShifter
 from .particles.state import AIR, WATER
@@ -75,8 +75,33 @@ class StepState:
     n_empty: int = 0
 
 
+@dataclass
+class MeshOperators:
+    """One triangulation of the flume's nodes and the operators built on it."""
+    mesh: TriangleMesh
+    pressure_solver: PressureSolver
+    projector: GradientProjector
+    averager: VertexAverager
+    shifter: ParticleShifter | None = None
+    stretch: PistonStretch | None = None
+
+
 class Model:
-    """Mesh + particles + the operators of the P0–P1 scheme. ``step(dt)`` advances one Δt."""
+    """Mesh + particles + the operators of the P0–P1 scheme. ``step(dt)`` advances one Δt.
+
+    ``switch_mesh`` (a second triangulation of the same nodes: the structured mesh's rectangles
+    split along the other diagonal, ``mesh.diagonal = "switching"``): the step uses the first
+    mesh for ``switch_steps`` steps, then the second for as many, and so on; at each switch
+    the particles are located in the other mesh's cells (each stays in its rectangle) and the
+    other mesh is moved to the paddle's position. Nothing else carries over: the particles
+    are the state. Why: a mesh whose rectangles all share one diagonal is not its own mirror
+    image, and waves travelling +x grow on it while waves travelling −x decay (README, wave
+    trains); taking turns, the two biases cancel. Each switch jolts the flow a little (the new
+    mesh sees particle velocity that the other did not): switching every step cost a kd = 2
+    packet at 1.5× 2.9% of its amplitude per wavelength, every 50 steps (T/16 at T/800) 1.0%;
+    turns of T/4 cost less but their jolts, at a fixed phase of the wave, doubled a train's
+    second harmonic (README, wave trains).
+    """
 
     def __init__(self, mesh: TriangleMesh, particles: Particles, *, gravity: float,
                  transfer, project_gradient: bool, open_boundaries: tuple[str, ...] = (),
@@ -87,8 +112,8 @@ class Model:
                  vertex_weighting: str = "area", shift_time: float = 0.0,
                  projection_weighting: str = "volume", shift_surface: str = "free",
                  rho_water: float = 1000.0, shift_slow_time: float = 0.0,
-                 shift_carry_velocity: bool = False, vertex_averaging: str = "area"):
-        self.mesh = mesh
+                 shift_carry_velocity: bool = False, vertex_averaging: str = "area",
+                 switch_mesh: TriangleMesh | None = None, switch_steps: int = 50):
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
         self.transfer = transfer
@@ -106,35 +131,49 @@ class Model:
                              else (mesh.nodes[:, 0].min(), mesh.nodes[:, 1].max()))
             dirichlet = np.array([int(np.argmin(np.sum((mesh.nodes - ref) ** 2, axis=1)))])
         self.dirichlet = dirichlet
-        self.pressure_solver = PressureSolver(mesh, dirichlet,
-                                              refactor_every=pressure_refactor_every,
-                                              method=pressure_method,
-                                              superlu_refactor_every=superlu_refactor_every)
-        self.projector = GradientProjector(mesh, self.pressure_solver.pattern,
-                                           ordering=self.pressure_solver.ordering)
-        self.averager = VertexAverager(mesh, self.is_open, vertex_averaging)
+        self.vertex_mass_weighted = vertex_weighting == "mass"
         if vertex_weighting not in ("area", "mass"):
             raise ValueError(f"transfer.vertex_weighting = {vertex_weighting!r}: use 'area' or "
                              "'mass'")
-        self.vertex_mass_weighted = vertex_weighting == "mass"
         self.wall_velocity = np.zeros((len(mesh.boundary_names), 2))
-        if hasattr(transfer, "bind"):
-            transfer.bind(self.averager, self.wall_velocity)
         self.wavemaker = wavemaker
         self.still_depth_at_paddle = 0.0     # set by the builder for an absorbing paddle
         self.piston_tag = mesh.tag(piston_tag)
-        self.stretch = None
         if wavemaker is not None:
-            self.stretch = PistonStretch(mesh)
             self._piston_edges = np.flatnonzero(mesh.boundary_edge_tags == self.piston_tag)
         self.reseed = reseed            # None or (n_min, n_max, rng)
         self.volume_correction_time = float(volume_correction_time)
-        self.shifter = None
         self.shift_carry_velocity = bool(shift_carry_velocity)
-        if shift_time > 0.0:
-            self.shifter = ParticleShifter(mesh, dirichlet, self.is_open, particles.area,
-                                           shift_time, self.averager, method=pressure_method,
-                                           surface=shift_surface, slow_time=shift_slow_time)
+
+        def operators(m: TriangleMesh) -> MeshOperators:
+            ps = PressureSolver(m, dirichlet, refactor_every=pressure_refactor_every,
+                                method=pressure_method,
+                                superlu_refactor_every=superlu_refactor_every)
+            av = VertexAverager(m, self.is_open, vertex_averaging)
+            sh = None
+            if shift_time > 0.0:
+                sh = ParticleShifter(m, dirichlet, self.is_open, particles.area, shift_time, av,
+                                     method=pressure_method, surface=shift_surface,
+                                     slow_time=shift_slow_time)
+            return MeshOperators(m, ps, GradientProjector(m, ps.pattern, ordering=ps.ordering),
+                                 av, sh, PistonStretch(m) if wavemaker is not None else None)
+
+        # the triangulations: one, or (mesh.diagonal = "switching") the rectangles split along
+        # one diagonal and then the other, in turns of ``switch_steps`` steps
+        self.operators = [operators(mesh)]
+        self.switch_steps = int(switch_steps)
+        if switch_mesh is not None:
+            if not (np.array_equal(switch_mesh.nodes, mesh.nodes)
+                    and np.array_equal(switch_mesh.boundary_edges, mesh.boundary_edges)
+                    and switch_mesh.n_cells == mesh.n_cells):
+                raise ValueError("the switching mesh must have the same nodes, boundary edges "
+                                 "and number of cells as the first one")
+            if self.switch_steps < 1:
+                raise ValueError(f"mesh.switch_steps = {switch_steps}: use 1 or more")
+            self.operators.append(operators(switch_mesh))
+        self._active = 0
+        if hasattr(transfer, "bind"):
+            transfer.bind(self.averager, self.wall_velocity)
         self.damping = damping           # None or (x_start, x_end, σ_max): the far-end zone
         self.rho_air = float(rho_air)
         self.rho_water = float(rho_water)
@@ -145,6 +184,95 @@ class Model:
         self.time = 0.0
         self.n_steps = 0
         self._status = np.empty(0, dtype=np.int8)   # the advection's per-particle status, reused
+
+    # ---- the active triangulation ----------------------------------------------------------
+    @property
+    def mesh(self) -> TriangleMesh:
+        return self.operators[self._active].mesh
+
+    @property
+    def pressure_solver(self) -> PressureSolver:
+        return self.operators[self._active].pressure_solver
+
+    @property
+    def projector(self) -> GradientProjector:
+        return self.operators[self._active].projector
+
+    @property
+    def averager(self) -> VertexAverager:
+        return self.operators[self._active].averager
+
+    @property
+    def shifter(self) -> ParticleShifter | None:
+        return self.operators[self._active].shifter
+
+    @property
+    def stretch(self) -> PistonStretch | None:
+        return self.operators[self._active].stretch
+
+    @property
+    def active_mesh(self) -> int:
+        """Which triangulation the particles' cells refer to (0, or 1 with a switching mesh)."""
+        return self._active
+
+    def set_stretch(self, make) -> None:
+        """The mesh motion of every triangulation: ``make(mesh)`` → a PistonStretch."""
+        for ops in self.operators:
+            ops.stretch = make(ops.mesh)
+
+    def _due_mesh(self) -> int:
+        if len(self.operators) == 1:
+            return 0
+        return (self.n_steps // self.switch_steps) % 2
+
+    def _switch_mesh(self, k: int) -> None:
+        """Make triangulation k the active one: move it to the paddle, locate the particles."""
+        here, there = self.operators[self._active], self.operators[k]
+        if there.stretch is not None and there.stretch.X != here.stretch.X:
+            self._move_mesh(there, here.stretch.X, self.time)
+        elif not np.array_equal(there.mesh.nodes, here.mesh.nodes):
+            raise RuntimeError("the two triangulations' nodes differ with no paddle to move "
+                               "them")
+        p = self.particles
+        status = np.empty(p.n, dtype=np.int64)
+        tag = np.empty(p.n, dtype=np.int64)
+        # each particle's cell index is one of its rectangle's two triangles in both meshes
+        locate_all(p.pos, p.cell, there.mesh.inverse_maps, there.mesh.neighbours, 1000,
+                   status, tag)
+        for i in np.flatnonzero(status != FOUND):
+            c, inside = brute_force_locate(p.pos[i, 0], p.pos[i, 1], there.mesh.inverse_maps)
+            if not inside:
+                raise BlowUpError(f"particle {i} at {p.pos[i].tolist()} is outside the mesh at "
+                                  f"the switch of triangulations (step {self.n_steps})")
+            p.cell[i] = c
+        self._active = k
+        if hasattr(self.transfer, "bind"):
+            self.transfer.bind(there.averager, self.wall_velocity)
+
+    def _move_mesh(self, ops: MeshOperators, X: float, t: float) -> None:
+        """Step 8 for one triangulation: its nodes to the paddle position X, its operators'
+        geometry refreshed. A uniform stretch scales every area by the same factor: the mass
+        matrix's factorisation and the area-weighted vertex averages stay valid. A zone stretch
+        (move_to returns None) scales the zone's cells only: the mass matrix is refactorised
+        and the vertex weights rebuilt (the walls keep their normals: the piston stays vertical
+        and the zone's bed and top are flat); a flap's normals turn."""
+        X_before = ops.stretch.X
+        try:
+            scale = ops.stretch.move_to(X)
+        except MeshError as err:
+            raise BlowUpError(f"the mesh folded at step {self.n_steps + 1}, "
+                              f"t = {t:.6g} s, paddle at X = {X:.6g} m: {err}"
+                              ) from None
+        ops.pressure_solver.refresh_geometry()
+        if scale is not None:
+            ops.projector.refresh_geometry(area_scale=scale)
+        elif X != X_before:
+            ops.projector.refresh_geometry()
+            ops.averager.refresh_geometry(constraints=False)
+            if ops.stretch.rotates:             # a flap turned: its normals changed
+                ops.averager.refresh_wall_normals(self.piston_tag)
+        if X != X_before and ops.shifter is not None:
+            ops.shifter.refresh_geometry()      # for the next step's solve
 
     # ---- the step -----------------------------------------------------------------------
     def set_wall_velocity(self, t: float) -> None:
@@ -202,8 +330,11 @@ class Model:
         return s
 
     def step(self, dt: float) -> None:
-        mesh, parts, tm = self.mesh, self.particles, self.timer
         t0 = _time.perf_counter()
+        if self._due_mesh() != self._active:
+            self._switch_mesh(self._due_mesh())
+            t0 = self.timer.add("switch_mesh", t0)
+        mesh, parts, tm = self.mesh, self.particles, self.timer
         if self.n_steps % SORT_EVERY == 0:
             parts.sort_by_cell()
             t0 = tm.add("sort", t0)
@@ -252,34 +383,11 @@ class Model:
         vu_new = self.averager(u_new, self.wall_velocity, vrho)
         self.transfer.to_particles(parts, mesh, f.u, vu_old, u_new, vu_new)
         t0 = tm.add("to_particles", t0)
-        # 8. the mesh follows the piston
-        moved = False
+        # 8. the mesh follows the piston (the other triangulation follows at the switch)
         if self.stretch is not None:
-            # a uniform stretch scales every area by the same factor: the mass matrix's
-            # factorisation and the area-weighted vertex averages stay valid. A zone stretch
-            # (move_to returns None) scales the zone's cells only: when the paddle moved, the
-            # mass matrix is refactorised and the vertex weights rebuilt (the walls keep their
-            # normals: the piston stays vertical and the zone's bed and top are flat)
-            X = float(self.wavemaker.position(self.time + dt))
-            X_before = self.stretch.X
-            moved = X != X_before
-            try:
-                scale = self.stretch.move_to(X)
-            except MeshError as err:
-                raise BlowUpError(f"the mesh folded at step {self.n_steps + 1}, "
-                                  f"t = {self.time + dt:.6g} s, paddle at X = {X:.6g} m: {err}"
-                                  ) from None
-            self.pressure_solver.refresh_geometry()
-            if scale is not None:
-                self.projector.refresh_geometry(area_scale=scale)
-            elif X != X_before:
-                self.projector.refresh_geometry()
-                self.averager.refresh_geometry(constraints=False)
-                if self.stretch.rotates:             # a flap turned: its normals changed
-                    self.averager.refresh_wall_normals(self.piston_tag)
+            self._move_mesh(self.operators[self._active],
+                            float(self.wavemaker.position(self.time + dt)), self.time + dt)
             t0 = tm.add("move_mesh", t0)
-        if moved and self.shifter is not None:
-            self.shifter.refresh_geometry()            # for the next step's solve
         # 9. advection (+ the shift's displacement) and relocation
         # a buffer kept across steps: a fresh array each step cost its page faults (Table 1,
         # 500 000 particles, 2 threads: advect 10.2 ms per step with a new int64 array, 9.2)
@@ -337,25 +445,33 @@ class Model:
         """Everything the next step reads, as arrays plus JSON-able metadata."""
         p = self.particles
         arrays = {f"particles_{k}": getattr(p, k) for k in self._PARTICLE_ARRAYS}
-        arrays["mesh_nodes"] = self.mesh.nodes
         for k in ("pressure", "cell_u", "cell_rho"):
             v = getattr(self.last, k)
             if v is not None:
                 arrays[f"last_{k}"] = v
-        parr, pmeta = self.pressure_solver.state()
-        arrays.update(parr)
-        if self.shifter is not None and self.shifter.mean_counts is not None:
-            arrays["shift_mean_counts"] = self.shifter.mean_counts
-        meta = {"time": self.time, "n_steps": self.n_steps, "pressure_solver": pmeta,
+        meta = {"time": self.time, "n_steps": self.n_steps,
                 "particle_area": p.area, "n_empty": self.last.n_empty,
                 "created": {str(k): v for k, v in self.created.items()},
                 "removed": {str(k): v for k, v in self.removed.items()},
                 "timer": dict(self.timer.seconds),
-                "projector_scale": self.projector._scale,
-                "piston_X": self.stretch.X if self.stretch is not None else None,
                 "absorber": self.wavemaker.state() if hasattr(self.wavemaker, "state")
                 else None,
-                "rng": self.reseed[2].bit_generator.state if self.reseed is not None else None}
+                "rng": self.reseed[2].bit_generator.state if self.reseed is not None else None,
+                "active_mesh": self._active}
+        for i, ops in enumerate(self.operators):
+            # the first triangulation under the keys of a one-mesh model
+            pre = "" if i == 0 else f"mesh{i}_"
+            arrays[pre + "mesh_nodes"] = ops.mesh.nodes
+            parr, pmeta = ops.pressure_solver.state()
+            arrays.update({pre + k: v for k, v in parr.items()})
+            if ops.shifter is not None and ops.shifter.mean_counts is not None:
+                arrays[pre + "shift_mean_counts"] = ops.shifter.mean_counts
+            m = {"pressure_solver": pmeta, "projector_scale": ops.projector._scale,
+                 "piston_X": ops.stretch.X if ops.stretch is not None else None}
+            if i == 0:
+                meta.update(m)
+            else:
+                meta[f"mesh{i}"] = m
         return arrays, meta
 
     def restore(self, arrays: dict[str, np.ndarray], meta: dict) -> None:
@@ -369,28 +485,40 @@ class Model:
         if arrays["mesh_nodes"].shape != self.mesh.nodes.shape:
             raise ValueError(f"the checkpoint's mesh has {arrays['mesh_nodes'].shape[0]} nodes, "
                              f"the case's {self.mesh.n_nodes}: it belongs to another case")
+        if ("mesh1_mesh_nodes" in arrays) != (len(self.operators) == 2):
+            raise ValueError("the checkpoint and the case disagree on mesh.diagonal = "
+                             "'switching': restart with the case that wrote it")
         self.particles = Particles(
             *(np.ascontiguousarray(arrays[f"particles_{k}"]) for k in self._PARTICLE_ARRAYS),
             area=float(meta["particle_area"]))
-        if not np.array_equal(arrays["mesh_nodes"], self.mesh.nodes):
-            self.mesh.moved(arrays["mesh_nodes"])
-            self.pressure_solver.refresh_geometry()
-            if self.stretch is not None:
-                self.stretch.X = float(meta["piston_X"])
-                if not self.stretch.uniform:
-                    # a zone or flap refactorises at every move: do what the last move did
-                    self.projector.refresh_geometry()
-                    self.averager.refresh_geometry(constraints=False)
-                    if self.stretch.rotates:
-                        self.averager.refresh_wall_normals(self.piston_tag)
-            if self.shifter is not None:
-                self.shifter.refresh_geometry()      # its matrix is the moved mesh's
+        for i, ops in enumerate(self.operators):
+            pre = "" if i == 0 else f"mesh{i}_"
+            m = meta if i == 0 else meta[f"mesh{i}"]
+            nodes = arrays[pre + "mesh_nodes"]
+            if not np.array_equal(nodes, ops.mesh.nodes):
+                ops.mesh.moved(nodes)
+                ops.pressure_solver.refresh_geometry()
+                if ops.stretch is not None:
+                    ops.stretch.X = float(m["piston_X"])
+                    if not ops.stretch.uniform:
+                        # a zone or flap refactorises at every move: do what the last move did
+                        ops.projector.refresh_geometry()
+                        ops.averager.refresh_geometry(constraints=False)
+                        if ops.stretch.rotates:
+                            ops.averager.refresh_wall_normals(self.piston_tag)
+                if ops.shifter is not None:
+                    ops.shifter.refresh_geometry()      # its matrix is the moved mesh's
+            if ops.shifter is not None and pre + "shift_mean_counts" in arrays:
+                ops.shifter.mean_counts = np.array(arrays[pre + "shift_mean_counts"],
+                                                   dtype=float)
+            ops.projector._scale = float(m["projector_scale"])
+            ops.pressure_solver.restore({k[len(pre):]: v for k, v in arrays.items()
+                                         if k.startswith(pre)}, m["pressure_solver"])
+        self._active = int(meta.get("active_mesh", 0))
+        if hasattr(self.transfer, "bind"):
+            self.transfer.bind(self.averager, self.wall_velocity)
         if meta.get("absorber") is not None and hasattr(self.wavemaker, "restore"):
             self.wavemaker.restore(meta["absorber"])
-        if self.shifter is not None and "shift_mean_counts" in arrays:
-            self.shifter.mean_counts = np.array(arrays["shift_mean_counts"], dtype=float)
-        self.projector._scale = float(meta["projector_scale"])
-        self.pressure_solver.restore(arrays, meta["pressure_solver"])
         self.last = StepState(**{k: arrays.get(f"last_{k}") for k in ("pressure", "cell_u",
                                                                       "cell_rho")},
                               n_empty=int(meta["n_empty"]))

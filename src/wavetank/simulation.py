@@ -436,7 +436,8 @@ class Simulation:
                     guard.check_energy(diag.sample(dt))
                     if probes is not None:
                         probes_csv.append([model.time] + probes.sample(
-                            model.last.pressure, model.last.cell_u, model.particles))
+                            model.last.pressure, model.last.cell_u, model.particles,
+                            mesh=model.mesh))
                 if clock.due("profile", model.time):
                     diag.profile(out)
                 if clock.due("fields", model.time):

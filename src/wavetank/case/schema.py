@@ -55,7 +55,7 @@ class Mesh(_Table):
     kind: Literal["structured", "file", "gmsh"] = "structured"
     nx: int | None = Field(None, gt=0, le=100_000, description="cells along x (structured)")
     ny: int | None = Field(None, gt=0, le=100_000, description="cells along y (structured)")
-    diagonal: Literal["right", "left", "alternate", "crossed"] = Field(
+    diagonal: Literal["right", "left", "alternate", "crossed", "switching"] = Field(
         "right", description="structured: how each rectangle is split. 'right' (the paper's "
         "mesh): the diagonal from bottom-left to top-right; 'left': the other one; "
         "'alternate': the two in a checkerboard; 'crossed': four triangles about a node at "
@@ -64,7 +64,20 @@ class Mesh(_Table):
         "own mirror image: on 'right' a wave train travelling towards +x grows and on 'left' "
         "it decays (validation/wave_trains.py --sweep, kd = 2 at the cases' 1.5x "
         "resolution: first harmonic 2 wavelengths out over 1 out 1.032 and 0.953; at 2x "
-        "1.010 and 0.988); 'alternate' damps it (0.923). See the README, wave trains")
+        "1.010 and 0.988); 'alternate' damps it (0.923). 'switching': 'right' for "
+        "switch_steps steps, then 'left' for as many, in turns, so the two biases cancel at "
+        "the cost of one mesh (see the README, wave trains)")
+    switch_steps: int = Field(50, ge=1, le=10_000_000, description="with diagonal = "
+                              "'switching': steps on one triangulation before the other takes "
+                              "over. Keep a turn well under a wave period: every switch jolts "
+                              "the flow a little, and switches at a fixed phase of the wave "
+                              "force its harmonics (every T/4 the second harmonic doubled, "
+                              "kd = 1: 0.06 -> 0.12 of the first); every T/16 (50 steps at "
+                              "T/800) they do not. Each switch also costs a little energy: a "
+                              "kd = 2 packet at 60 cells per wavelength lost 1.0% of its "
+                              "amplitude per wavelength at 50 steps, 2.9% switching every step. "
+                              "With a regular or irregular wavemaker and a fixed step a turn "
+                              "longer than T/8 is refused")
     file: str | None = Field(None, min_length=1, description="mesh file for kind = 'file'")
     size: float | None = Field(None, gt=0, description="gmsh: target cell size, the "
                                "triangles' edge length (m)")
@@ -747,6 +760,22 @@ class Case(_Table):
             raise ValueError("probes.runup = true needs a beach: a [bed] that rises above the "
                              f"still water (initial.depth = {d:g}) before the far wall; add "
                              "one or set probes.runup = false")
+        if self.mesh.kind != "structured" and self.mesh.diagonal == "switching":
+            raise ValueError(f"mesh.diagonal = 'switching' takes turns between the structured "
+                             f"mesh's two diagonals; mesh.kind = '{self.mesh.kind}' has its own "
+                             "triangles: use mesh.kind = 'structured' or drop mesh.diagonal")
+        if self.mesh.diagonal == "switching" and self.time.step == "fixed" \
+                and self.wavemaker is not None:
+            wm = self.wavemaker
+            period = {"regular": getattr(wm, "period", None),
+                      "irregular": getattr(wm, "tp", None)}.get(getattr(wm, "motion", None))
+            if period and self.mesh.switch_steps * self.time.dt > period / 8.0 * (1.0 + 1e-4):
+                raise ValueError(
+                    f"mesh.switch_steps = {self.mesh.switch_steps} with time.dt = "
+                    f"{self.time.dt:g} s is a turn of {self.mesh.switch_steps * self.time.dt:.4g}"
+                    f" s, more than an eighth of the wave period ({period:g} s): switches at a "
+                    "fixed phase of the wave force its harmonics; use mesh.switch_steps ≤ "
+                    f"{max(1, int(period / 8.0 / self.time.dt * (1.0 + 1e-4)))}")
         if self.mesh.kind == "structured" and self.mesh.diagonal == "crossed" \
                 and self.mesh.nx is not None and self.mesh.ny is not None:
             dy = min(H / self.mesh.ny, self.mesh.size_surface or H)

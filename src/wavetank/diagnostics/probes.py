@@ -31,8 +31,11 @@ class Probes:
             cols += self.runup.columns()
         return cols
 
-    def sample(self, pressure, cell_u, particles=None) -> list[float]:
-        m = self.mesh
+    def sample(self, pressure, cell_u, particles=None, mesh=None) -> list[float]:
+        """``mesh``: the triangulation ``pressure`` and ``cell_u`` belong to, if not the one
+        the probes were built on (mesh.diagonal = "switching": the model's active one). The
+        probes walk to their cells in it (same nodes, so each stays in its rectangle)."""
+        m = self.mesh = mesh if mesh is not None else self.mesh
         row = []
         if len(self.points):
             # the mesh may have moved (piston): walk each probe to its cell again
