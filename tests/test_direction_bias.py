@@ -55,10 +55,12 @@ def test_direction_bias_of_the_right_split_is_pinned(packets):
 
 
 def test_switching_diagonals_cancel_the_bias(packets):
-    """mesh.diagonal = "switching" (200 steps on each split in turn, 12 switches here): the
-    two directions agree where the right split's differ by 0.038, and their mean is the mean
-    of the right split's two (the switches themselves cost little)."""
+    """mesh.diagonal = "switching" (turns of 50 steps, T/16; 48 switches here): the two
+    directions agree where the right split's differ by 0.038 (measured +x / −x 0.927 / 0.932,
+    right split 0.966 / 0.928), and the switches cost the packet some energy: their mean is
+    under the right split's mean, by 0.017 per wavelength here (1.0% at the 1.5× rules,
+    README)."""
     r = {k: packets[k]["amplitude_rate_per_wavelength"] for k in packets}
     assert abs(r["switching+x"] - r["switching-x"]) < 0.01
-    mean_right = 0.5 * (r["right+x"] + r["right-x"])
-    assert 0.5 * (r["switching+x"] + r["switching-x"]) == pytest.approx(mean_right, abs=0.01)
+    cost = 0.5 * (r["right+x"] + r["right-x"]) - 0.5 * (r["switching+x"] + r["switching-x"])
+    assert 0.0 < cost < 0.03

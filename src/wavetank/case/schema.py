@@ -65,8 +65,10 @@ class Mesh(_Table):
         "it decays (validation/wave_trains.py --sweep, kd = 2 at the cases' 1.5x "
         "resolution: first harmonic 2 wavelengths out over 1 out 1.032 and 0.953; at 2x "
         "1.010 and 0.988); 'alternate' damps it (0.923). 'switching': 'right' for "
-        "switch_steps steps, then 'left' for as many, in turns, so the two biases cancel at "
-        "the cost of one mesh (see the README, wave trains)")
+        "switch_steps steps, then 'left' for as many, in turns, so the two biases cancel "
+        "(a step costs 1.02 times the one-diagonal mesh's; the kd = 2 sweep flume at 1.5x: "
+        "1.018 and 0.994; every kd from 0.5 to 3 generated within 2.4%; see the README, wave "
+        "trains)")
     switch_steps: int = Field(50, ge=1, le=10_000_000, description="with diagonal = "
                               "'switching': steps on one triangulation before the other takes "
                               "over. Keep a turn well under a wave period: every switch jolts "
