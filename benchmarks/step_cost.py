@@ -38,8 +38,11 @@ COMPARED = ["paper", "paper_shift", "adjoint_shift", "xpic_shift"]
 
 def time_variant(case_path: Path, over: list[str], steps: int, warmup: int) -> tuple[float, dict]:
     case = load_case(case_path, over)
-    model = build_model(case)
-    dt = case.time.dt
+    return time_steps(build_model(case), case.time.dt, steps, warmup)
+
+
+def time_steps(model, dt: float, steps: int, warmup: int) -> tuple[float, dict]:
+    """Seconds per step over ``steps`` steps after ``warmup``, and each phase's ms per step."""
     for _ in range(warmup):
         model.step(dt)
     model.timer.seconds = {}
@@ -48,6 +51,30 @@ def time_variant(case_path: Path, over: list[str], steps: int, warmup: int) -> t
         model.step(dt)
     per_step = (time.perf_counter() - t0) / steps
     return per_step, {k: 1000.0 * v / steps for k, v in model.timer.seconds.items()}
+
+
+def case_label(case: str) -> str:
+    """The case's path relative to the repository, if it is in it."""
+    path = Path(case).resolve()
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else case
+
+
+def run_settings(args, load_before) -> dict:
+    """What a timing run was: the case, overrides, threads, steps, load before and after."""
+    return {"case": case_label(args.case), "overrides": args.overrides,
+            "threads": get_threads(), "steps": args.steps, "warmup": args.warmup,
+            "reps": args.reps, "load_average_before": load_before,
+            "load_average_after": os.getloadavg(),
+            "date": time.strftime("%Y-%m-%dT%H:%M:%S")}
+
+
+def store_entry(bench_path: str, key: str, result: dict) -> None:
+    """Write ``result`` as the ``key`` entry of bench.json, keeping the other entries."""
+    bench = Path(bench_path)
+    data = json.loads(bench.read_text()) if bench.exists() else {}
+    data[key] = result
+    bench.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(bench, data)
 
 
 def main(argv=None) -> dict:
@@ -75,11 +102,7 @@ def main(argv=None) -> dict:
                 best[name] = (per_step, phases)
     base = best["paper"][0]
     result = {
-        "case": str(Path(args.case).resolve().relative_to(ROOT)) if Path(args.case).resolve()
-        .is_relative_to(ROOT) else args.case,
-        "overrides": args.overrides, "threads": get_threads(), "steps": args.steps,
-        "warmup": args.warmup, "reps": args.reps, "load_average_before": load_before,
-        "load_average_after": os.getloadavg(), "date": time.strftime("%Y-%m-%dT%H:%M:%S"),
+        **run_settings(args, load_before),
         "variants": {name: {"overrides": VARIANTS[name], "ms_per_step": 1000.0 * t,
                             "ratio_to_paper": t / base,
                             "phases_ms": {k: round(v, 3) for k, v in ph.items()}}
@@ -88,11 +111,7 @@ def main(argv=None) -> dict:
     print(f"\n{'variant':14s} {'ms/step':>8s} {'× paper':>8s}")
     for name, r in result["variants"].items():
         print(f"{name:14s} {r['ms_per_step']:8.2f} {r['ratio_to_paper']:8.2f}")
-    bench = Path(args.bench)
-    data = json.loads(bench.read_text()) if bench.exists() else {}
-    data["step_cost"] = result
-    bench.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(bench, data)
+    store_entry(args.bench, "step_cost", result)
     return result
 
 

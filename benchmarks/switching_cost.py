@@ -14,7 +14,6 @@ the steps) and the build time, which holds the second set of factorisations.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import time
@@ -22,11 +21,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
+sys.path.insert(0, str(ROOT / "validation"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from wavetank import load_case  # noqa: E402
 from wavetank.build import build_model  # noqa: E402
-from wavetank.jit import get_threads  # noqa: E402
-from wavetank.output.files import atomic_write_json  # noqa: E402
+from step_cost import run_settings, store_entry, time_steps  # noqa: E402
 
 VARIANTS = {"right": ["mesh.diagonal=right"], "switching": ["mesh.diagonal=switching"]}
 
@@ -36,15 +36,8 @@ def time_variant(case_path: Path, over: list[str], steps: int, warmup: int):
     t0 = time.perf_counter()
     model = build_model(case)
     build = time.perf_counter() - t0
-    dt = case.time.dt
-    for _ in range(warmup):
-        model.step(dt)
-    model.timer.seconds = {}
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        model.step(dt)
-    per_step = (time.perf_counter() - t0) / steps
-    return per_step, {k: 1000.0 * v / steps for k, v in model.timer.seconds.items()}, build
+    per_step, phases = time_steps(model, case.time.dt, steps, warmup)
+    return per_step, phases, build
 
 
 def main(argv=None) -> dict:
@@ -67,11 +60,7 @@ def main(argv=None) -> dict:
                 best[name] = r
     base = best["right"][0]
     result = {
-        "case": str(Path(args.case).resolve().relative_to(ROOT)) if Path(args.case).resolve()
-        .is_relative_to(ROOT) else args.case,
-        "overrides": args.overrides, "threads": get_threads(), "steps": args.steps,
-        "warmup": args.warmup, "reps": args.reps, "load_average_before": load_before,
-        "load_average_after": os.getloadavg(), "date": time.strftime("%Y-%m-%dT%H:%M:%S"),
+        **run_settings(args, load_before),
         "variants": {name: {"overrides": VARIANTS[name], "ms_per_step": 1000.0 * t,
                             "ratio_to_right": t / base, "build_seconds": round(b, 2),
                             "phases_ms": {k: round(v, 3) for k, v in ph.items()}}
@@ -80,11 +69,7 @@ def main(argv=None) -> dict:
     for name, r in result["variants"].items():
         print(f"{name:10s} {r['ms_per_step']:8.2f} ms/step  {r['ratio_to_right']:.3f} x right  "
               f"build {r['build_seconds']} s")
-    bench = Path(args.bench)
-    data = json.loads(bench.read_text()) if bench.exists() else {}
-    data["switching_cost"] = result
-    bench.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(bench, data)
+    store_entry(args.bench, "switching_cost", result)
     return result
 
 
