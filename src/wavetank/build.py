@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from .case import Case
+from .case.schema import SWITCH_STEPS
 from .jit import set_threads
 from .mesh import rectangle_mesh
 from .model import Model
@@ -174,7 +175,7 @@ def build_model(case: Case, mesh=None) -> Model:
                   projection_weighting=case.solver.projection_weighting,
                   switch_mesh=build_mesh(case, "left") if case.mesh.kind == "structured"
                   and case.mesh.diagonal == "switching" else None,
-                  switch_steps=case.mesh.switch_steps)
+                  switch_steps=case.mesh.switch_steps or SWITCH_STEPS)
     if motion is not None:
         wm = case.wavemaker
         if wm.active_absorption:

@@ -14,6 +14,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 
+# mesh.diagonal = "switching": steps per turn when the case gives none (README, wave trains)
+SWITCH_STEPS = 50
 # a crossed mesh's triangles hold a quarter of a rectangle: fewer than this many seeded
 # particles in each and the flow blows up (5.2 per triangle: the standing wave of
 # validation/shift_dissipation.py at 60 x 30 rectangles doubled its energy by 2.9 s; 3.45: a
@@ -69,9 +71,9 @@ class Mesh(_Table):
         "(a step costs 1.02 times the one-diagonal mesh's; the kd = 2 sweep flume at 1.5x: "
         "1.018 and 0.994; every kd from 0.5 to 3 generated within 2.4%; see the README, wave "
         "trains)")
-    switch_steps: int = Field(50, ge=1, le=10_000_000, description="with diagonal = "
+    switch_steps: int | None = Field(None, ge=1, le=10_000_000, description="with diagonal = "
                               "'switching': steps on one triangulation before the other takes "
-                              "over. Keep a turn well under a wave period: every switch jolts "
+                              "over (default 50). Keep a turn well under a wave period: every switch jolts "
                               "the flow a little, and switches at a fixed phase of the wave "
                               "force its harmonics (every T/4 the second harmonic doubled, "
                               "kd = 1: 0.06 -> 0.12 of the first); every T/16 (50 steps at "
@@ -771,10 +773,11 @@ class Case(_Table):
             wm = self.wavemaker
             period = {"regular": getattr(wm, "period", None),
                       "irregular": getattr(wm, "tp", None)}.get(getattr(wm, "motion", None))
-            if period and self.mesh.switch_steps * self.time.dt > period / 8.0 * (1.0 + 1e-4):
+            steps = self.mesh.switch_steps or SWITCH_STEPS
+            if period and steps * self.time.dt > period / 8.0 * (1.0 + 1e-4):
                 raise ValueError(
-                    f"mesh.switch_steps = {self.mesh.switch_steps} with time.dt = "
-                    f"{self.time.dt:g} s is a turn of {self.mesh.switch_steps * self.time.dt:.4g}"
+                    f"mesh.switch_steps = {steps} with time.dt = "
+                    f"{self.time.dt:g} s is a turn of {steps * self.time.dt:.4g}"
                     f" s, more than an eighth of the wave period ({period:g} s): switches at a "
                     "fixed phase of the wave force its harmonics; use mesh.switch_steps ≤ "
                     f"{max(1, int(period / 8.0 / self.time.dt * (1.0 + 1e-4)))}")
