@@ -234,7 +234,8 @@ def test_a_case_builds_the_graded_mesh_and_checks_its_keys():
     from pathlib import Path
 
     path = Path(__file__).parents[1] / "cases" / "regular_deep.toml"
-    c = load_case(path, ["mesh.size_surface=0.0125", "mesh.surface_band=0.05"])
+    # the rows of the former 1× resolution (0.025 m), refined to 0.0125 m near the surface
+    c = load_case(path, ["mesh.ny=28", "mesh.size_surface=0.0125", "mesh.surface_band=0.05"])
     ys = np.unique(build_mesh(c).nodes[:, 1])
     assert ys.size - 1 == 32 and np.min(np.abs(ys - c.initial.depth)) < 1e-12
     with pytest.raises(CaseError, match="mesh.size_surface = 0.03 is coarser than the rows"):
@@ -243,8 +244,8 @@ def test_a_case_builds_the_graded_mesh_and_checks_its_keys():
         load_case(path, ["mesh.surface_band=0.05"])
     with pytest.raises(CaseError, match="mesh.size = 0.03 is only used with mesh.kind = 'gmsh'"):
         load_case(path, ["mesh.size=0.03"])
-    with pytest.raises(CaseError, match="particles.spacing = 0.0075 is coarser"):
-        load_case(path, ["mesh.size_surface=0.005"])
+    with pytest.raises(CaseError, match="particles.spacing = 0.005 is coarser"):
+        load_case(path, ["mesh.size_surface=0.004"])
 
 
 def test_a_crossed_mesh_needs_enough_particles_per_triangle():
