@@ -14,6 +14,7 @@ over the turn?). Figures go to ``direction_bias.json`` under ``_switch_cost_prob
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -46,11 +47,23 @@ def potential_rate(res: dict) -> float:
     return float((ps[-1] / ps[i0]) ** (lam / (2.0 * abs(res["travel_m"]))))
 
 
+_RUNS: dict[tuple, dict] = {}
+
+
+def _run(direction: int, overrides: list[str]) -> dict:
+    """direction_bias.run on the reduced packet, each set-up once (the right split's runs are
+    shared by the settings that differ only in the turns)."""
+    key = (direction, tuple(overrides))
+    if key not in _RUNS:
+        _RUNS[key] = run(KD, direction, overrides, **SMALL)
+    return _RUNS[key]
+
+
 def cost(overrides: list[str], switching: list[str]) -> dict:
     r = {}
     for name, d, extra in [("right+x", 1, []), ("right-x", -1, []),
                            ("switching+x", 1, ["mesh.diagonal=switching"] + switching)]:
-        res = run(KD, d, overrides + extra, **SMALL)
+        res = _run(d, overrides + extra)
         r[name] = res["amplitude_rate_per_wavelength"]
         r[name + "_potential"] = potential_rate(res)
         print(f"  {name}: {r[name]:.4f} (potential energy alone {r[name + '_potential']:.4f})",
@@ -120,7 +133,6 @@ def main() -> None:
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--report", default=str(REPORT))
     a = ap.parse_args()
-    import json
     path = Path(a.report)
     data = json.loads(path.read_text()) if path.exists() else {}
     entry = data.get("_switch_cost_probes", {})
