@@ -48,17 +48,17 @@ def meshes(draw, perturbed=None):
     cell's (the worst case over three vertices moving adversarially), so none can invert;
     ``TriangleMesh`` checks it anyway. (Moving each coordinate by up to 0.3 independently would
     not be safe: beyond 0.25 per axis a cell can turn inside out.)"""
-    nx = draw(st.integers(1, 7), label="nx")
-    ny = draw(st.integers(1, 5), label="ny")
-    L = draw(st.floats(0.1, 50.0), label="L")
-    H = draw(st.floats(0.1, 20.0), label="H")
-    diagonal = draw(st.sampled_from(["right", "left", "alternate"]), label="diagonal")
+    nx = draw(st.integers(1, 7))
+    ny = draw(st.integers(1, 5))
+    L = draw(st.floats(0.1, 50.0))
+    H = draw(st.floats(0.1, 20.0))
+    diagonal = draw(st.sampled_from(["right", "left", "alternate"]))
     base = rectangle_mesh(L, H, nx, ny, diagonal)
     if perturbed is None:
-        perturbed = draw(st.booleans(), label="perturbed")
+        perturbed = draw(st.booleans())
     if not perturbed:
         return base
-    seed = draw(st.integers(0, 2**32 - 1), label="seed")
+    seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
     nodes = base.nodes.copy()
     interior = np.setdiff1d(np.arange(base.n_nodes), np.unique(base.boundary_edges))
@@ -213,13 +213,13 @@ def test_interpolant_reproduces_linear_fields(data, mesh, a, b, c):
 
 @st.composite
 def particle_sets(draw):
-    n_cells = draw(st.integers(1, 40), label="cells")
-    n = draw(st.integers(1, 300), label="particles")
-    seed = draw(st.integers(0, 2**32 - 1), label="seed")
+    n_cells = draw(st.integers(1, 40))
+    n = draw(st.integers(1, 300))
+    seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
     occupied = rng.choice(n_cells, size=draw(st.integers(1, n_cells)), replace=False)
     cell = rng.choice(occupied, n).astype(np.int64)
-    mix = draw(st.sampled_from(["water_air", "random"]), label="densities")
+    mix = draw(st.sampled_from(["water_air", "random"]))
     rho = (np.where(rng.random(n) < 0.5, 1000.0, 1.0) if mix == "water_air"
            else rng.uniform(0.5, 2000.0, n))
     vel = rng.normal(scale=draw(st.sampled_from([1e-3, 1.0, 30.0])), size=(n, 2))
