@@ -34,7 +34,52 @@ def _parser() -> argparse.ArgumentParser:
     a = sub.add_parser("analyse", help="re-measure a wave-train run's gauges (heights, "
                        "reflection) into RUN_DIR/wave_trains.json")
     a.add_argument("run_dir", metavar="RUN_DIR", help="a run's output folder")
+    w = sub.add_parser("sweep", help="run a parameter study: a base case and axes to vary "
+                       "(SWEEP.toml), one folder per point, one results table")
+    w.add_argument("sweep_file", metavar="SWEEP", help="sweep file (TOML)")
+    w.add_argument("--out", help="sweep folder (default: the file's 'out', else sweeps/<stem>)")
+    w.add_argument("--resume", action="store_true", help="continue a sweep in its folder: "
+                   "finished points are kept, interrupted ones continue from their checkpoints")
+    w.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster's scheduler "
+                   "(e.g. tcp://host:8786) instead of this machine")
+    w.add_argument("--workers", type=int, help="runs at once (default: one per core)")
+    w.add_argument("--threads", type=int, help="numba threads per run (default: the cores "
+                   "divided between the workers)")
+    w.add_argument("--dry-run", action="store_true", help="validate and list the points only")
+    w.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
+
+
+def _sweep(args) -> int:
+    from .sweep import SweepError, load_sweep, run_sweep
+
+    try:
+        sweep = load_sweep(args.sweep_file, args.out)
+    except SweepError as err:
+        print(f"wavetank: {err}", file=sys.stderr)
+        return 2
+    print(f"wavetank: sweep {sweep.source}: {len(sweep.points)} points "
+          f"({sweep.spec.combine} of {', '.join(sweep.spec.axes)}) → {sweep.out}", file=sys.stderr)
+    if args.dry_run:
+        for pt in sweep.points:
+            print(f"  {pt.name}: " + " ".join(pt.overrides))
+        return 0
+    try:
+        df = run_sweep(sweep, resume=args.resume, scheduler=args.scheduler,
+                       workers=args.workers, threads=args.threads,
+                       progress=not args.no_progress)
+    except SweepError as err:
+        print(f"wavetank: {err}", file=sys.stderr)
+        return 2
+    counts = df["status"].value_counts().to_dict()
+    print("wavetank: " + ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
+          + f" of {len(sweep.points)}; results: {sweep.out / 'results.csv'}", file=sys.stderr)
+    if df.attrs.get("interrupted") or len(df) < len(sweep.points):
+        print(f"wavetank: the sweep stopped before every point finished; continue with: "
+              f"wavetank sweep {args.sweep_file} --resume"
+              + (f" --out {args.out}" if args.out else ""), file=sys.stderr)
+        return 130
+    return 1 if counts.get("failed") else 0
 
 
 # the wave-train figures printed after a run and by ``analyse`` (all are in the JSON)
@@ -90,6 +135,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if args.command == "analyse":
         return _analyse(args.run_dir)
+    if args.command == "sweep":
+        return _sweep(args)
     from .case import CaseError, case_to_toml, load_case
     from .mesh import MeshError
 
