@@ -19,9 +19,9 @@ from wavetank.diagnostics.gauges import surface_elevation, surface_profile, surf
 from wavetank.mesh import MeshError, rectangle_mesh
 from wavetank.mesh.bed import BedProfile
 from wavetank.mesh.gmsh_mesh import gmsh_mesh
-from wavetank.mesh.moving import PistonStretch
+from wavetank.mesh.moving import PaddleMeshMotion
 from wavetank.particles import Particles, seed_two_phase
-from wavetank.particles.kernels.locate import FOUND, HIT_BOUNDARY, brute_force_locate, locate_all
+from wavetank.meshquery.locate import FOUND, HIT_BOUNDARY, brute_force_locate, locate_all
 from wavetank.particles.state import AIR, WATER
 
 L, H, D = 4.0, 0.4, 0.2
@@ -254,7 +254,7 @@ def test_zone_stretch_moves_the_paddle_zone_and_leaves_the_rest(bar_mesh):
     m = gmsh_mesh(L, H, 0.04, BedProfile(*np.array(BAR).T), zone_length=1.0)
     ref = m.nodes.copy()
     a0 = m.areas.copy()
-    s = PistonStretch(m, zone_length=1.0)
+    s = PaddleMeshMotion(m, zone_length=1.0)
     s.check_bed_flat(m.tag("bed"))
     assert s.move_to(0.3) is None
     zone = ref[:, 0] < 1.0
@@ -270,14 +270,14 @@ def test_zone_stretch_moves_the_paddle_zone_and_leaves_the_rest(bar_mesh):
         s.check_range(0.0, 0.96)
     # a zone reaching over the slope would move the bed
     with pytest.raises(MeshError, match="the bed is not flat where the mesh moves"):
-        PistonStretch(m, zone_length=2.0).check_bed_flat(m.tag("bed"))
+        PaddleMeshMotion(m, zone_length=2.0).check_bed_flat(m.tag("bed"))
     with pytest.raises(MeshError, match="the whole flume stretches"):
-        PistonStretch(m).check_bed_flat(m.tag("bed"))
+        PaddleMeshMotion(m).check_bed_flat(m.tag("bed"))
 
 
 def test_uniform_stretch_is_unchanged():
     m = rectangle_mesh(2.0, 0.5, 8, 2)
-    s = PistonStretch(m)
+    s = PaddleMeshMotion(m)
     assert s.uniform and s.move_to(0.2) == pytest.approx(0.9)
     assert np.allclose(m.nodes[:, 0].reshape(3, 9)[0], 0.2 + np.linspace(0, 2, 9) * 0.9)
 

@@ -11,7 +11,7 @@ from scipy.integrate import quad
 from wavetank import build_model, load_case
 from wavetank.case import CaseError
 from wavetank.mesh import rectangle_mesh
-from wavetank.mesh.moving import PistonStretch
+from wavetank.mesh.moving import PaddleMeshMotion
 from wavetank.transfer.vertex_values import VertexAverager
 from wavetank.waves.linear import (flap_height_to_stroke, piston_height_to_stroke,
                                    piston_second_order_stroke)
@@ -82,7 +82,7 @@ def test_second_order_motion_is_consistent_and_refused_for_a_flap():
 
 def test_flap_stretch_keeps_the_wall_straight_through_the_hinge():
     m = rectangle_mesh(4.0, 0.8, 40, 16)
-    s = PistonStretch(m, hinge_y=0.2, still_level=0.5)
+    s = PaddleMeshMotion(m, hinge_y=0.2, still_level=0.5)
     assert not s.uniform and s.rotates
     s.move_to(0.06)
     left = m.boundary_nodes("left")
@@ -98,7 +98,7 @@ def test_flap_stretch_keeps_the_wall_straight_through_the_hinge():
 
 def test_flap_wall_normals_refresh_like_a_rebuild_and_vertices_take_the_flap_velocity():
     m = rectangle_mesh(4.0, 0.8, 40, 16)
-    s = PistonStretch(m, hinge_y=0.0, still_level=0.5)
+    s = PaddleMeshMotion(m, hinge_y=0.0, still_level=0.5)
     is_open = np.array([name == "top" for name in m.boundary_names])
     avg = VertexAverager(m, is_open)
     s.move_to(0.08)
@@ -250,7 +250,7 @@ def test_active_absorption_target_is_linear_wavemaker_theory():
     # the correction: −√(g/d)(η_p − η_T), integrated by the trapezoidal rule
     eta_T = ab.target_elevation(t)
     ab.t = t
-    du = ab.observe(t, 0.01, eta_T + 0.01)
+    du = ab.correct(t, 0.01, eta_T + 0.01)
     assert du == pytest.approx(-math.sqrt(g / d) * 0.01, rel=1e-12)
     assert ab.velocity(t) == pytest.approx(law.velocity(t))
     assert ab.velocity(t + 0.01) == pytest.approx(law.velocity(t + 0.01) + du)

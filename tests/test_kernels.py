@@ -19,7 +19,7 @@ import naive
 from wavetank.mesh import TriangleMesh, rectangle_mesh
 from wavetank.particles import Particles
 from wavetank.particles.kernels.advect import advect_rk3
-from wavetank.particles.kernels.locate import (
+from wavetank.meshquery.locate import (
     FOUND,
     HIT_BOUNDARY,
     brute_force_locate,
@@ -604,7 +604,7 @@ TWIN_SCRIPT = textwrap.dedent("""
     import naive
     assert numba.config.DISABLE_JIT
     from wavetank.mesh import rectangle_mesh
-    from wavetank.particles.kernels.locate import walk, locate_all, FOUND, HIT_BOUNDARY
+    from wavetank.meshquery.locate import walk, locate_all, FOUND, HIT_BOUNDARY
     from wavetank.transfer.p2m_kernels import p0_sums
     assert not isinstance(p0_sums, numba.core.dispatcher.Dispatcher)   # plain Python now
     m = rectangle_mesh(1.0, 1.0, 3, 2, "alternate")

@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 import naive
 from wavetank.mesh import TriangleMesh, rectangle_mesh
 from wavetank.particles import Particles
-from wavetank.particles.kernels.locate import (
+from wavetank.meshquery.locate import (
     FOUND,
     HIT_BOUNDARY,
     brute_force_locate,

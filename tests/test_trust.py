@@ -236,7 +236,9 @@ def test_a_mesh_turned_inside_out_stops_the_run(tmp_path):
     model = build_model(case)
     real = model.wavemaker
 
-    class Runaway:                       # the real paddle until t = 0.5 s, then past the far wall
+    from wavetank.waves.wavemaker import NoFeedback
+
+    class Runaway(NoFeedback):           # the real paddle until t = 0.5 s, then past the far wall
         velocity, report, t0 = real.velocity, real.report, real.t0
 
         def position(self, t):

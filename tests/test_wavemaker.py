@@ -7,7 +7,7 @@ import pytest
 from wavetank import Simulation, build_model, load_case
 from wavetank.case import CaseError
 from wavetank.mesh import MeshError, rectangle_mesh
-from wavetank.mesh.moving import PistonStretch
+from wavetank.mesh.moving import PaddleMeshMotion
 from wavetank.particles import WATER
 from wavetank.waves import exact_celerity
 
@@ -19,7 +19,7 @@ REDUCED = ["mesh.nx=250", "mesh.ny=10", "particles.spacing=0.01", "time.dt=0.002
 
 def test_stretch_follows_the_paddle_and_keeps_cells_positive():
     m = rectangle_mesh(15.0, 0.6, 50, 4)
-    s = PistonStretch(m)
+    s = PaddleMeshMotion(m)
     s.move_to(0.4)
     left = m.boundary_nodes("left")
     right = m.boundary_nodes("right")
@@ -34,7 +34,7 @@ def test_stretch_follows_the_paddle_and_keeps_cells_positive():
 def test_stroke_that_would_crush_the_mesh_is_refused():
     m = rectangle_mesh(1.0, 0.6, 10, 4)
     with pytest.raises(MeshError, match="far wall"):
-        PistonStretch(m).check_range(0.0, 0.97)
+        PaddleMeshMotion(m).check_range(0.0, 0.97)
 
 
 def test_piston_case_without_open_top_is_a_case_error():
@@ -94,7 +94,7 @@ def test_rescaled_mass_factorisation_matches_a_fresh_one_after_moves():
     from wavetank.fem import GradientProjector
 
     m = rectangle_mesh(3.0, 0.6, 30, 6)
-    s = PistonStretch(m)
+    s = PaddleMeshMotion(m)
     gp = GradientProjector(m)
     v = np.random.default_rng(1).normal(size=(m.n_cells, 2))
     for X in (0.1, 0.3, 0.2):

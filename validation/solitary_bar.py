@@ -295,7 +295,7 @@ def locate_cost(case, n: int = 400_000, repeats: int = 5) -> dict:
     unstructured mesh and on a structured mesh of about the same cell count over the same
     rectangle (a best of ``repeats``, one thread)."""
     from wavetank.mesh import rectangle_mesh
-    from wavetank.particles.kernels.locate import FOUND, locate_all
+    from wavetank.meshquery.locate import FOUND, locate_all
 
     um = build_mesh(case)
     L, H = case.domain.length, case.domain.height

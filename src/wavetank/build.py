@@ -9,9 +9,16 @@ from .case import Case
 from .case.schema import SWITCH_STEPS
 from .jit import set_threads
 from .mesh import rectangle_mesh
-from .model import Model
+from .fem import GradientProjector, PressureSolver
+from .mesh.moving import PaddleMeshMotion
+from .model import Boundaries, MeshOperators, Model, StepOptions
 from .particles import seed_two_phase
-from .transfer import make_transfer
+from .particles.shifting import ParticleShifter
+from .transfer import VertexAverager, make_transfer
+from .waves.paddle_law import hinge_depth, hinge_fraction, motion_from_case, still_depth_at_paddle
+
+__all__ = ["build_mesh", "build_model", "build_motion", "build_operators", "build_wavemaker",
+           "bed_profile", "still_depth_at_paddle", "default_damping_strength"]
 
 
 def bed_profile(case: Case):
@@ -102,23 +109,9 @@ def _shortest_edge(mesh) -> float:
     return float(np.sqrt((e ** 2).sum(axis=2)).min())
 
 
-def still_depth_at_paddle(case: Case) -> float:
-    """initial.depth less the bed's height at x = 0 (initial.depth is the still-water level)."""
-    bed = bed_profile(case)
-    return case.initial.depth - (float(bed(0.0)) if bed is not None else 0.0)
-
-
 def build_motion(case: Case):
-    """The paddle's motion law, or None for a closed basin."""
-    if case.wavemaker is None:
-        return None
-    from .waves import make_motion
-
-    spec = case.wavemaker.spec()
-    depth = still_depth_at_paddle(case)
-    if case.wavemaker.kind == "flap" and "paddle" in spec:
-        spec["hinge_fraction"] = _hinge_depth(case) / depth
-    return make_motion(spec, depth=depth, g=case.fluid.gravity, t_end=case.time.end)
+    """The paddle's motion law, or None for a closed basin (``waves.paddle_law``)."""
+    return motion_from_case(case)
 
 
 def paddle_kernel_width(mesh) -> float:
@@ -129,19 +122,65 @@ def paddle_kernel_width(mesh) -> float:
     return 2.0 * float(np.sqrt(2.0 * mesh.areas[touching].mean()))
 
 
-def _hinge_depth(case: Case) -> float:
-    """The flap's hinge depth below still water (m), checked against the water depth."""
-    depth = still_depth_at_paddle(case)
-    hd = case.wavemaker.hinge_depth
-    if hd is None:
-        return depth
-    if hd > depth * (1.0 + 1e-12):
-        raise ValueError(f"wavemaker.hinge_depth = {hd:g} m is below the bed (the still-water "
-                         f"depth at the paddle is {depth:g} m): use hinge_depth ≤ {depth:g}")
-    return min(hd, depth)
+def build_boundaries(case: Case, mesh) -> Boundaries:
+    """Open boundaries, the pressure's Dirichlet nodes and the paddle's tag."""
+    open_b = ("top",) if case.boundaries.top == "open" else ()
+    is_open = np.array([name in open_b for name in mesh.boundary_names])
+    if is_open.any():
+        dirichlet = np.unique(np.concatenate([mesh.boundary_nodes(n) for n in open_b]))
+    else:
+        ref = case.boundaries.pressure_reference
+        ref = np.asarray(ref if ref is not None
+                         else (mesh.nodes[:, 0].min(), mesh.nodes[:, 1].max()))
+        dirichlet = np.array([int(np.argmin(np.sum((mesh.nodes - ref) ** 2, axis=1)))])
+    return Boundaries(is_open, dirichlet, mesh.tag("left"))
+
+
+def build_mesh_motion(case: Case, mesh) -> PaddleMeshMotion | None:
+    """How the nodes follow the paddle: the whole flume stretches, or a zone in front of it
+    (``wavemaker.zone_length``), or the rows turn with a flap."""
+    wm = case.wavemaker
+    if wm is None:
+        return None
+    hinge = dict(hinge_y=case.initial.depth - hinge_depth(case),
+                 still_level=case.initial.depth) if wm.kind == "flap" else {}
+    return PaddleMeshMotion(mesh, zone_length=wm.zone_length, **hinge)
+
+
+def build_operators(case: Case, mesh, bc: Boundaries, particle_area: float) -> MeshOperators:
+    """One triangulation's operators: pressure solver, gradient projector, vertex averaging,
+    the particle shifter (``particles.shift_time`` > 0) and the mesh motion."""
+    s, p = case.solver, case.particles
+    ps = PressureSolver(mesh, bc.dirichlet, refactor_every=s.refactor_every,
+                        method=s.pressure_method,
+                        superlu_refactor_every=1 if case.wavemaker is not None else 20)
+    av = VertexAverager(mesh, bc.is_open, case.transfer.vertex_averaging)
+    sh = None
+    if p.shift_time > 0.0:
+        sh = ParticleShifter(mesh, bc.dirichlet, bc.is_open, particle_area, p.shift_time, av,
+                             method=s.pressure_method, surface=p.shift_surface,
+                             slow_time=p.shift_slow_time)
+    return MeshOperators(mesh, ps, GradientProjector(mesh, ps.pattern, ordering=ps.ordering),
+                         av, sh, build_mesh_motion(case, mesh))
+
+
+def build_wavemaker(case: Case, mesh):
+    """The paddle the model drives: the motion law, wrapped in its active absorption when the
+    case asks for it (which reads η in front of the paddle at every step)."""
+    motion = motion_from_case(case)
+    if motion is None or not case.wavemaker.active_absorption:
+        return motion
+    from .waves.active_absorption import ActiveAbsorption
+
+    wm = case.wavemaker
+    return ActiveAbsorption(motion, still_depth_at_paddle(case), case.fluid.gravity,
+                            paddle_kernel_width(mesh), t0=case.time.start,
+                            hinge_fraction=hinge_fraction(case) if wm.kind == "flap" else None)
 
 
 def build_model(case: Case, mesh=None) -> Model:
+    """The case's model: mesh(es), particles, transfer, operators and paddle, built here and
+    handed to :class:`Model` (which only steps them)."""
     set_threads(case.run.threads)
     mesh = mesh if mesh is not None else build_mesh(case)
     L, H = case.domain.length, case.domain.height
@@ -151,57 +190,43 @@ def build_model(case: Case, mesh=None) -> Model:
     transfer = make_transfer(case.transfer.scheme, pic_fraction=case.transfer.pic_fraction,
                              rho_fallback=case.fluid.rho_air,
                              weighting=case.transfer.weighting)
-    open_b = ("top",) if case.boundaries.top == "open" else ()
-    motion = build_motion(case)
+    bc = build_boundaries(case, mesh)
+    meshes = [mesh]
+    if case.mesh.kind == "structured" and case.mesh.diagonal == "switching":
+        meshes.append(build_mesh(case, "left"))
+    operators = [build_operators(case, m, bc, particles.area) for m in meshes]
     reseed = None
-    if open_b and case.reseed.enabled:
+    if bc.is_open.any() and case.reseed.enabled:
         r = case.reseed
         reseed = (r.min_per_cell, r.max_per_cell, np.random.default_rng(r.seed))
-    model = Model(mesh, particles, gravity=case.fluid.gravity, transfer=transfer,
-                  project_gradient=case.solver.project_gradient, open_boundaries=open_b,
-                  pressure_reference=case.boundaries.pressure_reference, wavemaker=motion,
-                  reseed=reseed, rho_air=case.fluid.rho_air,
-                  pressure_refactor_every=case.solver.refactor_every,
-                  pressure_method=case.solver.pressure_method,
-                  superlu_refactor_every=1 if motion is not None else 20,
-                  volume_correction_time=case.solver.volume_correction_time,
-                  damping=_damping(case), vertex_weighting=case.transfer.vertex_weighting,
-                  vertex_averaging=case.transfer.vertex_averaging,
-                  shift_time=case.particles.shift_time,
-                  shift_surface=case.particles.shift_surface,
-                  shift_slow_time=case.particles.shift_slow_time,
-                  shift_carry_velocity=case.particles.shift_carry_velocity,
-                  rho_water=case.fluid.rho_water,
-                  projection_weighting=case.solver.projection_weighting,
-                  switch_mesh=build_mesh(case, "left") if case.mesh.kind == "structured"
-                  and case.mesh.diagonal == "switching" else None,
-                  switch_steps=case.mesh.switch_steps or SWITCH_STEPS)
-    if motion is not None:
-        wm = case.wavemaker
-        if wm.active_absorption:
-            from .waves.active_absorption import ActiveAbsorption
-
-            hf = _hinge_depth(case) / still_depth_at_paddle(case) if wm.kind == "flap" else None
-            model.wavemaker = ActiveAbsorption(motion, still_depth_at_paddle(case),
-                                               case.fluid.gravity, paddle_kernel_width(mesh),
-                                               t0=case.time.start, hinge_fraction=hf)
-            model.still_depth_at_paddle = still_depth_at_paddle(case)
-        if wm.zone_length is not None or wm.kind == "flap":
-            from .mesh.moving import PistonStretch
-
-            hinge = dict(hinge_y=case.initial.depth - _hinge_depth(case),
-                         still_level=case.initial.depth) if wm.kind == "flap" else {}
-            model.set_stretch(lambda m: PistonStretch(m, zone_length=wm.zone_length, **hinge))
-        model.stretch.check_bed_flat(mesh.tag("bed") if "bed" in mesh.boundary_names else None)
-        t = np.linspace(case.time.start, case.time.end, 20001)
-        X = np.asarray(motion.position(t), dtype=float)
-        model.stretch.check_range(float(X.min()), float(X.max()))
-        X0 = float(motion.position(case.time.start))
-        if abs(X0) > 1e-9 * case.domain.length:
-            raise ValueError(f"the paddle starts at X = {X0:.6g} m at t = {case.time.start} s; "
-                             "the flume is seeded with the paddle at X = 0: shift the motion")
+    options = StepOptions(
+        project_gradient=case.solver.project_gradient,
+        projection_mass=case.solver.projection_weighting == "mass",
+        vertex_mass_weighted=case.transfer.vertex_weighting == "mass",
+        volume_correction_time=case.solver.volume_correction_time,
+        shift_carry_velocity=case.particles.shift_carry_velocity,
+        switch_steps=case.mesh.switch_steps or SWITCH_STEPS)
+    wavemaker = build_wavemaker(case, mesh)
+    model = Model(operators, particles, transfer, gravity=case.fluid.gravity,
+                  rho_water=case.fluid.rho_water, rho_air=case.fluid.rho_air, boundaries=bc,
+                  options=options, wavemaker=wavemaker, reseed=reseed, damping=_damping(case))
+    if wavemaker is not None:
+        _check_paddle_range(case, model)
     model.time = case.time.start
     return model
+
+
+def _check_paddle_range(case: Case, model: Model) -> None:
+    """Before a run: the zone's bed is flat, the stroke fits the mesh, the paddle starts at 0."""
+    mesh = model.mesh
+    model.stretch.check_bed_flat(mesh.tag("bed") if "bed" in mesh.boundary_names else None)
+    t = np.linspace(case.time.start, case.time.end, 20001)
+    X = np.asarray(model.wavemaker.position(t), dtype=float)
+    model.stretch.check_range(float(X.min()), float(X.max()))
+    X0 = float(model.wavemaker.position(case.time.start))
+    if abs(X0) > 1e-9 * case.domain.length:
+        raise ValueError(f"the paddle starts at X = {X0:.6g} m at t = {case.time.start} s; "
+                         "the flume is seeded with the paddle at X = 0: shift the motion")
 
 
 def _damping(case: Case):

@@ -1,9 +1,11 @@
 """``wavetank run [CASE] [--out DIR] [--set key=value ...] [--restart DIR]``,
 ``wavetank show [CASE] [--set ...]`` and ``wavetank analyse RUN_DIR``.
 
-``analyse`` re-measures a finished or stopped wave-train run (regular or irregular paddle
-motion) from its ``case.toml`` and ``gauges.csv``, prints the main figures and writes all of
-them to ``RUN_DIR/wave_trains.json`` (``summary.json`` is left as the run wrote it).
+``analyse`` re-measures a finished or stopped run from its ``case.toml``, ``gauges.csv`` and
+(where they exist) ``energy.csv`` and ``profile_t*.csv`` with the same analyses the run's
+summary used (``wavetank.analyses``), prints the main figures and writes them all to
+``RUN_DIR/analysis.json``; a wave-train run's also to ``RUN_DIR/wave_trains.json``
+(``summary.json`` is left as the run wrote it).
 
 Bad input exits with status 2 and one message (no traceback); a run that blows up exits with
 status 1 after writing ``summary.json`` with ``"status": "failed"``.
@@ -31,8 +33,8 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("show", help="print the resolved case (defaults filled in) and exit")
     s.add_argument("case", nargs="?")
     s.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
-    a = sub.add_parser("analyse", help="re-measure a wave-train run's gauges (heights, "
-                       "reflection) into RUN_DIR/wave_trains.json")
+    a = sub.add_parser("analyse", help="re-measure a run from its files (wave trains: heights, "
+                       "reflection into RUN_DIR/wave_trains.json) into RUN_DIR/analysis.json")
     a.add_argument("run_dir", metavar="RUN_DIR", help="a run's output folder")
     return p
 
@@ -64,7 +66,8 @@ def _print_figures(d: dict, keys) -> None:
 
 
 def _analyse(run_dir: str) -> int:
-    from .diagnostics.wave_trains import wave_train_figures_of_run
+    from .analyses import RunRecord, default_analyses, run_analyses
+    from .case import CaseError
     from .output.files import atomic_write_json
 
     d = Path(run_dir)
@@ -74,15 +77,40 @@ def _analyse(run_dir: str) -> int:
                   "(the --out of wavetank run)", file=sys.stderr)
             return 2
     try:
-        fig = wave_train_figures_of_run(d)
-    except ValueError as err:
-        print(f"wavetank: cannot analyse {d}: {err}", file=sys.stderr)
+        rec = RunRecord.from_files(d)
+    except (CaseError, ValueError, KeyError, IndexError) as err:
+        print(f"wavetank: cannot analyse {d}: cannot read its records ({err})",
+              file=sys.stderr)
         return 2
-    atomic_write_json(d / "wave_trains.json", fig)
-    print(f"wavetank: {d}: kd = {fig['kd']:.3g}, wavelength {fig['wavelength']:.4g} m, "
-          f"target height {fig['target_height']:.4g} m", file=sys.stderr)
-    _print_figures(fig, ["settled_window"] + WAVE_TRAIN_KEYS + ["height_at_gauges"])
-    print(f"  all figures: {d / 'wave_trains.json'}", file=sys.stderr)
+    todo = [a for a in default_analyses() if a.applies(rec.case) and a.from_files]
+    if not todo:
+        print(f"wavetank: cannot analyse {d}: no analysis applies to this case (a standing "
+              "wave, a solitary wave or a regular or irregular wave train)", file=sys.stderr)
+        return 2
+    figures, errors = {}, {}
+    for a in todo:
+        fig, err = run_analyses(rec, [a], files=True)
+        errors.update(err)
+        if not fig:
+            continue
+        figures.update(fig)
+        if a.name == "wave_train":
+            atomic_write_json(d / "wave_trains.json", fig)
+            print(f"wavetank: {d}: kd = {fig['kd']:.3g}, wavelength {fig['wavelength']:.4g} m, "
+                  f"target height {fig['target_height']:.4g} m", file=sys.stderr)
+            _print_figures(fig, ["settled_window"] + WAVE_TRAIN_KEYS + ["height_at_gauges"])
+        else:
+            print(f"wavetank: {d}: {a.name}", file=sys.stderr)
+            _print_figures(fig, list(fig))
+    for name, msg in errors.items():
+        print(f"wavetank: cannot analyse {d} ({name}): {msg}", file=sys.stderr)
+    if not figures:
+        return 2
+    atomic_write_json(d / "analysis.json", dict(figures, analysis_errors=errors) if errors
+                      else figures)
+    print(f"  all figures: {d / 'analysis.json'}"
+          + (f" and {d / 'wave_trains.json'}" if (d / "wave_trains.json").exists() else ""),
+          file=sys.stderr)
     return 0
 
 

@@ -32,21 +32,22 @@ from __future__ import annotations
 
 import time as _time
 from dataclasses import dataclass, field
+from typing import Sequence
 
 import numpy as np
 
-from .diagnostics.gauges import paddle_elevation
 from .fem import GradientProjector, PressureSolver, cell_gradient, vertex_mean
 from .mesh import MeshError, TriangleMesh
-from .mesh.moving import PistonStretch
+from .mesh.moving import PaddleMeshMotion
 from .particles import Particles
 from .particles.kernels.advect import advect_rk3, advect_rk3_shifted, advect_rk3_shifted_carry
 from .particles.kernels.health import first_non_finite
-from .particles.kernels.locate import FOUND, brute_force_locate, locate_all
+from .meshquery.locate import FOUND, brute_force_locate, locate_all
 from .particles.reseed import reseed_air
 from .particles.shifting import ParticleShifter
 from .particles.state import AIR, WATER
-from .transfer import VertexAverager, make_transfer
+from .transfer import VertexAverager
+from .waves.wavemaker import Wavemaker
 
 
 SORT_EVERY = 50   # steps between reorderings of the particles by cell (argsort: ~20 ms at 4e5)
@@ -83,7 +84,28 @@ class MeshOperators:
     projector: GradientProjector
     averager: VertexAverager
     shifter: ParticleShifter | None = None
-    stretch: PistonStretch | None = None
+    stretch: PaddleMeshMotion | None = None
+
+
+@dataclass(frozen=True)
+class Boundaries:
+    """Which boundaries are open (per ``mesh.boundary_names``), the pressure's Dirichlet nodes
+    (p = 0: the open top's, or one reference node in a closed tank) and the paddle's tag."""
+    is_open: np.ndarray
+    dirichlet: np.ndarray
+    paddle_tag: int = 0
+
+
+@dataclass(frozen=True)
+class StepOptions:
+    """The choices the step makes where the paper leaves room (the case's ``solver``,
+    ``transfer`` and ``particles`` tables, validated there)."""
+    project_gradient: bool = True        # Eq. 12 (else r = (1/ρ)∇p, cell-wise)
+    projection_mass: bool = False        # Eq. 12 weighted by ρ (solver.projection_weighting)
+    vertex_mass_weighted: bool = False   # vertex averages by mass (transfer.vertex_weighting)
+    volume_correction_time: float = 0.0  # τ of the crowding correction; 0: off
+    shift_carry_velocity: bool = False   # the shift also carries the velocity's difference
+    switch_steps: int = 50               # steps per turn of a switching mesh
 
 
 class Model:
@@ -103,77 +125,42 @@ class Model:
     second harmonic (README, wave trains).
     """
 
-    def __init__(self, mesh: TriangleMesh, particles: Particles, *, gravity: float,
-                 transfer, project_gradient: bool, open_boundaries: tuple[str, ...] = (),
-                 pressure_reference=None, wavemaker=None, piston_tag: str = "left",
-                 reseed=None, rho_air: float = 1.0, pressure_refactor_every: int | None = 1,
-                 pressure_method: str = "auto", superlu_refactor_every: int = 1,
-                 volume_correction_time: float = 0.0, damping=None,
-                 vertex_weighting: str = "area", shift_time: float = 0.0,
-                 projection_weighting: str = "volume", shift_surface: str = "free",
-                 rho_water: float = 1000.0, shift_slow_time: float = 0.0,
-                 shift_carry_velocity: bool = False, vertex_averaging: str = "area",
-                 switch_mesh: TriangleMesh | None = None, switch_steps: int = 50):
+    def __init__(self, operators: Sequence[MeshOperators], particles: Particles, transfer, *,
+                 gravity: float, rho_water: float, rho_air: float, boundaries: Boundaries,
+                 options: StepOptions = StepOptions(), wavemaker: Wavemaker | None = None,
+                 reseed=None, damping=None):
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
         self.transfer = transfer
-        self.project_gradient = bool(project_gradient)
-        if projection_weighting not in ("volume", "mass"):
-            raise ValueError(f"solver.projection_weighting = {projection_weighting!r}: use "
-                             "'volume' or 'mass'")
-        self.projection_mass = projection_weighting == "mass"
-        self.is_open = np.array([name in open_boundaries for name in mesh.boundary_names])
-        if self.is_open.any():
-            dirichlet = np.unique(np.concatenate(
-                [mesh.boundary_nodes(n) for n in open_boundaries]))
-        else:
-            ref = np.asarray(pressure_reference if pressure_reference is not None
-                             else (mesh.nodes[:, 0].min(), mesh.nodes[:, 1].max()))
-            dirichlet = np.array([int(np.argmin(np.sum((mesh.nodes - ref) ** 2, axis=1)))])
-        self.dirichlet = dirichlet
-        self.vertex_mass_weighted = vertex_weighting == "mass"
-        if vertex_weighting not in ("area", "mass"):
-            raise ValueError(f"transfer.vertex_weighting = {vertex_weighting!r}: use 'area' or "
-                             "'mass'")
+        self.project_gradient = options.project_gradient
+        self.projection_mass = options.projection_mass
+        self.vertex_mass_weighted = options.vertex_mass_weighted
+        self.volume_correction_time = float(options.volume_correction_time)
+        self.shift_carry_velocity = options.shift_carry_velocity
+        self.is_open = boundaries.is_open
+        self.dirichlet = boundaries.dirichlet
+        mesh = operators[0].mesh
         self.wall_velocity = np.zeros((len(mesh.boundary_names), 2))
         self.wavemaker = wavemaker
-        self.still_depth_at_paddle = 0.0     # set by the builder for an absorbing paddle
-        self.piston_tag = mesh.tag(piston_tag)
+        self.piston_tag = boundaries.paddle_tag
         if wavemaker is not None:
             self._piston_edges = np.flatnonzero(mesh.boundary_edge_tags == self.piston_tag)
         self.reseed = reseed            # None or (n_min, n_max, rng)
-        self.volume_correction_time = float(volume_correction_time)
-        self.shift_carry_velocity = bool(shift_carry_velocity)
-
-        def operators(m: TriangleMesh) -> MeshOperators:
-            ps = PressureSolver(m, dirichlet, refactor_every=pressure_refactor_every,
-                                method=pressure_method,
-                                superlu_refactor_every=superlu_refactor_every)
-            av = VertexAverager(m, self.is_open, vertex_averaging)
-            sh = None
-            if shift_time > 0.0:
-                sh = ParticleShifter(m, dirichlet, self.is_open, particles.area, shift_time, av,
-                                     method=pressure_method, surface=shift_surface,
-                                     slow_time=shift_slow_time)
-            return MeshOperators(m, ps, GradientProjector(m, ps.pattern, ordering=ps.ordering),
-                                 av, sh, PistonStretch(m) if wavemaker is not None else None)
-
         # the triangulations: one, or (mesh.diagonal = "switching") the rectangles split along
         # one diagonal and then the other, in turns of ``switch_steps`` steps
-        self.operators = [operators(mesh)]
-        self.switch_steps = int(switch_steps)
-        if switch_mesh is not None:
+        self.operators = list(operators)
+        self.switch_steps = int(options.switch_steps)
+        if len(self.operators) > 2:
+            raise ValueError("a model takes one triangulation or two (a switching mesh)")
+        if len(self.operators) == 2:
+            switch_mesh = self.operators[1].mesh
             if not (np.array_equal(switch_mesh.nodes, mesh.nodes)
                     and np.array_equal(switch_mesh.boundary_edges, mesh.boundary_edges)
                     and switch_mesh.n_cells == mesh.n_cells):
                 raise ValueError("the switching mesh must have the same nodes, boundary edges "
                                  "and number of cells as the first one")
-            if self.switch_steps < 1:
-                raise ValueError(f"mesh.switch_steps = {switch_steps}: use 1 or more")
-            self.operators.append(operators(switch_mesh))
         self._active = 0
-        if hasattr(transfer, "bind"):
-            transfer.bind(self.averager, self.wall_velocity)
+        transfer.bind(self.averager, self.wall_velocity)
         self.damping = damping           # None or (x_start, x_end, σ_max): the far-end zone
         self.rho_air = float(rho_air)
         self.rho_water = float(rho_water)
@@ -207,18 +194,13 @@ class Model:
         return self.operators[self._active].shifter
 
     @property
-    def stretch(self) -> PistonStretch | None:
+    def stretch(self) -> PaddleMeshMotion | None:
         return self.operators[self._active].stretch
 
     @property
     def active_mesh(self) -> int:
         """Which triangulation the particles' cells refer to (0, or 1 with a switching mesh)."""
         return self._active
-
-    def set_stretch(self, make) -> None:
-        """The mesh motion of every triangulation: ``make(mesh)`` → a PistonStretch."""
-        for ops in self.operators:
-            ops.stretch = make(ops.mesh)
 
     def _due_mesh(self) -> int:
         if len(self.operators) == 1:
@@ -246,8 +228,7 @@ class Model:
                                   f"the switch of triangulations (step {self.n_steps})")
             p.cell[i] = c
         self._active = k
-        if hasattr(self.transfer, "bind"):
-            self.transfer.bind(there.averager, self.wall_velocity)
+        self.transfer.bind(there.averager, self.wall_velocity)
 
     def _move_mesh(self, ops: MeshOperators, X: float, t: float) -> None:
         """Step 8 for one triangulation: its nodes to the paddle position X, its operators'
@@ -352,11 +333,9 @@ class Model:
             shift = self.shifter.displacement(
                 counts, dt, phi if self.shifter.surface in ("tangential", "water") else None)
             t0 = tm.add("shift", t0)
-        if hasattr(self.wavemaker, "observe"):
+        if self.wavemaker is not None:
             # active absorption: η at the paddle now sets the correction for this step's end
-            eta_p = paddle_elevation(parts, self.stretch.X, self.wavemaker.kernel_width,
-                                     self.still_depth_at_paddle)
-            self.wavemaker.observe(self.time, dt, eta_p)
+            self.wavemaker.observe(self.time, dt, parts, self.stretch.X)
         self.set_wall_velocity(self.time)
         vrho = f.rho if self.vertex_mass_weighted else None
         vu_old = self.averager(f.u, self.wall_velocity, vrho)
@@ -417,7 +396,7 @@ class Model:
         self.last = StepState(pressure=p, cell_u=u_new, cell_rho=f.rho, n_empty=f.n_empty)
         self.n_steps += 1
         self.time += dt
-        if hasattr(self.wavemaker, "commit"):
+        if self.wavemaker is not None:
             self.wavemaker.commit(self.time)
 
     def _handle_status(self, status: np.ndarray) -> None:
@@ -454,8 +433,7 @@ class Model:
                 "created": {str(k): v for k, v in self.created.items()},
                 "removed": {str(k): v for k, v in self.removed.items()},
                 "timer": dict(self.timer.seconds),
-                "absorber": self.wavemaker.state() if hasattr(self.wavemaker, "state")
-                else None,
+                "absorber": self.wavemaker.state() if self.wavemaker is not None else None,
                 "rng": self.reseed[2].bit_generator.state if self.reseed is not None else None,
                 "active_mesh": self._active}
         for i, ops in enumerate(self.operators):
@@ -515,9 +493,8 @@ class Model:
             ops.pressure_solver.restore({k[len(pre):]: v for k, v in arrays.items()
                                          if k.startswith(pre)}, m["pressure_solver"])
         self._active = int(meta.get("active_mesh", 0))
-        if hasattr(self.transfer, "bind"):
-            self.transfer.bind(self.averager, self.wall_velocity)
-        if meta.get("absorber") is not None and hasattr(self.wavemaker, "restore"):
+        self.transfer.bind(self.averager, self.wall_velocity)
+        if meta.get("absorber") is not None and self.wavemaker is not None:
             self.wavemaker.restore(meta["absorber"])
         self.last = StepState(**{k: arrays.get(f"last_{k}") for k in ("pressure", "cell_u",
                                                                       "cell_rho")},

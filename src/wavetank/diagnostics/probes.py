@@ -39,7 +39,7 @@ class Probes:
         row = []
         if len(self.points):
             # the mesh may have moved (piston): walk each probe to its cell again
-            from ..particles.kernels.locate import locate_all
+            from ..meshquery.locate import locate_all
             st = np.empty(len(self.points), dtype=np.int64)
             tag = np.empty(len(self.points), dtype=np.int64)
             locate_all(self.points, self._cells, m.inverse_maps, m.neighbours, 10_000, st, tag)

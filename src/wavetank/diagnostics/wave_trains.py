@@ -60,7 +60,7 @@ def linear_theory_figures(case: Case, gauge_x, dt: float | None = None) -> dict:
     """:func:`wave_train_figures` of the records an ideal linear flume's gauges would give for
     the case's paddle motion (``waves.linear.linear_far_field``): what the same analysis
     reads of the ramp's front and the dispersion alone, to set against the run's."""
-    from ..build import build_motion, still_depth_at_paddle
+    from ..waves.paddle_law import motion_from_case as build_motion, still_depth_at_paddle
 
     wm = case.wavemaker
     law = build_motion(case)

@@ -1,5 +1,5 @@
-"""The piston's moving mesh: node x stretched linearly between the paddle X(t) and a fixed line,
-y unchanged, connectivity fixed, so no cell empties.
+"""The paddle's moving mesh (piston or flap): node x stretched between the paddle X(t) and a
+fixed line, y unchanged, connectivity fixed, so no cell empties.
 
 * Whole flume (the default): x = X + x_ref (L − X) / L. Every cell is an affine image of its
   reference shape and every area scales by the same factor (L − X)/L.
@@ -7,7 +7,7 @@ y unchanged, connectivity fixed, so no cell empties.
   x_ref < Lz, nodes beyond stay put (a bar or slope further on does not move). Cells inside the
   zone scale by (Lz − X)/Lz, cells beyond by 1; a cell that straddles x = Lz (none on a gmsh
   mesh, which has a mesh line there) is distorted. The zone's bed must be flat
-  (:meth:`PistonStretch.check_bed_flat`), else the bed itself would move.
+  (:meth:`PaddleMeshMotion.check_bed_flat`), else the bed itself would move.
 
 * A flap (``hinge_y``, ``still_level``): the paddle's excursion varies with height,
   X(y) = X f(y), f = max(0, (y − y_h) / (y_s − y_h)) (1 at the still-water level y_s, 0 at and
@@ -25,7 +25,9 @@ import numpy as np
 from .triangle_mesh import MeshError, TriangleMesh
 
 
-class PistonStretch:
+class PaddleMeshMotion:
+    """The nodes of one triangulation following the paddle (``move_to(X)``), as above."""
+
     def __init__(self, mesh: TriangleMesh, far_wall_x: float | None = None,
                  zone_length: float | None = None, hinge_y: float | None = None,
                  still_level: float | None = None):

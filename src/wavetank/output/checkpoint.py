@@ -18,7 +18,7 @@ import numpy as np
 
 from .files import atomic_write_bytes, to_jsonable
 
-FORMAT = 1
+FORMAT = 2    # 2: each writer's state under its own name
 _NAME = re.compile(r"^ckpt_(\d{9})\.npz$")
 
 

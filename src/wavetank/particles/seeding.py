@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .kernels.locate import FOUND, locate_all
+from ..meshquery.locate import FOUND, locate_all
 from .state import AIR, WATER, Particles
 
 

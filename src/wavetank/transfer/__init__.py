@@ -1,5 +1,5 @@
 """Particle ↔ mesh transfers, registered by name (``transfer.scheme`` in the case)."""
-from .interpolant import interpolate, subelement_weights
+from ..meshquery.interpolant import interpolate, subelement_weights
 from .pic_flip import TRANSFERS, CellFields, PicFlip, make_transfer
 from .vertex_values import VertexAverager
 

@@ -6,8 +6,8 @@ with ũ the sub-element interpolant (``interpolant.py``)."""
 from __future__ import annotations
 
 from ..jit import jit_parallel, prange
-from ..particles.kernels.locate import barycentric
-from .interpolant import interpolate
+from ..meshquery.locate import barycentric
+from ..meshquery.interpolant import interpolate
 
 
 @jit_parallel

@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import jit, jit_parallel, prange
-from ..particles.kernels.locate import barycentric
-from .interpolant import subelement_weights
+from ..meshquery.locate import barycentric
+from ..meshquery.interpolant import subelement_weights
 
 
 @jit_parallel

@@ -63,6 +63,10 @@ class PicFlip:
         self.rho_fallback = float(rho_fallback)
         self.mass_weighted = weighting == "mass"
 
+    def bind(self, averager, wall_velocity) -> None:
+        """The model's vertex averaging and wall velocities, given at every change of
+        triangulation; the plain P0 means need neither."""
+
     def to_mesh(self, particles, mesh) -> CellFields:
         s = p0_sums(particles.cell, particles.rho, particles.vel, mesh.n_cells, get_threads(),
                     self.mass_weighted)

@@ -9,7 +9,7 @@ Milgram (1970) and Schäffer & Klopman (2000), the one OpenFOAM's IHFOAM and Dua
   linear wavemaker theory (:func:`paddle_elevation_response`), so the paddle corrects only
   what it did not make: the waves coming back.
 * η_p: the elevation measured in front of the paddle (a one-sided hat kernel of width h,
-  :func:`wavetank.diagnostics.gauges.paddle_elevation`).
+  :func:`wavetank.waves.paddle_gauge.paddle_elevation`).
 * G: a long wave of elevation η_r travelling towards the paddle carries u = −√(g/d) η_r over
   the depth; a paddle that moves with it absorbs it. A flap's depth-mean velocity is f̄ = d_h /
   (2d) of its velocity at the still-water line, hence the 1/f̄.
@@ -31,6 +31,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .linear import wavenumber
+from .paddle_gauge import paddle_elevation
 
 __all__ = ["paddle_elevation_response", "ActiveAbsorption"]
 
@@ -125,7 +126,12 @@ class ActiveAbsorption:
         out = r * eta
         return float(out) if out.ndim == 0 else out
 
-    def observe(self, t: float, dt: float, eta_paddle: float) -> float:
+    def observe(self, t: float, dt: float, particles, X: float) -> None:
+        """The :class:`~wavetank.waves.wavemaker.Wavemaker` hook: η_p read from the particles
+        in front of the paddle at X sets the correction for the step's end."""
+        self.correct(t, dt, paddle_elevation(particles, X, self.kernel_width, self.depth))
+
+    def correct(self, t: float, dt: float, eta_paddle: float) -> float:
         """The step from t to t + dt starts with η_p measured at t: set the correction for
         its end. Returns the correction velocity."""
         dU_new = -self.gain * (float(eta_paddle) - self.target_elevation(t))

@@ -14,10 +14,11 @@ Laws
 ----
 :class:`GoringSolitary`  Goring's (1978) solitary-wave generation, dX/dt = c η/(d + η).
 :class:`Sinusoid`        X = A sin(2πt/T + φ) with a half-cosine ramp.
-:class:`RegularPiston`   a regular wave of height H, period T (Biesel's transfer function).
-:class:`IrregularPiston` a JONSWAP / Pierson–Moskowitz sea, reproducible from a seed.
+:class:`RegularPaddle`   a regular wave of height H, period T (Biesel's transfer function).
+:class:`IrregularPaddle` a JONSWAP / Pierson–Moskowitz sea, reproducible from a seed.
 :class:`TimeSeries`      a user's (t, X) record (CSV), spline-interpolated.
-:func:`make_motion`      the factory the case file goes through.
+:func:`make_motion`      the factory for a motion given as a plain dict (scripts, tests);
+                        a case goes through ``waves.paddle_law.motion_from_case``.
 
 References
 ----------
@@ -40,8 +41,9 @@ from scipy.interpolate import CubicSpline, PchipInterpolator
 from .linear import (irregular_components, paddle_height_to_stroke, piston_second_order_stroke,
                      wavenumber)
 from .solitary import SolitaryWave, _sech, first_order, grimshaw_third_order
+from .wavemaker import NoFeedback
 
-__all__ = ["GoringSolitary", "Sinusoid", "RegularPiston", "IrregularPiston", "TimeSeries",
+__all__ = ["GoringSolitary", "Sinusoid", "RegularPaddle", "IrregularPaddle", "TimeSeries",
            "make_motion"]
 
 _EDGE = 0.005          # duration: the stroke's first and last 0.5 % are left out
@@ -102,7 +104,7 @@ def _default_t_end(wave: SolitaryWave, t0: float) -> float:
     return 2.0 * t0 + wave.mass() / wave.d / wave.c
 
 
-class GoringSolitary:
+class GoringSolitary(NoFeedback):
     """Goring's (1978) piston law for a solitary wave of permanent form.
 
     The paddle moves with the depth-averaged fluid velocity of the wave it is to make,
@@ -267,7 +269,7 @@ class GoringSolitary:
 # Sinusoid
 # --------------------------------------------------------------------------------------------
 
-class Sinusoid:
+class Sinusoid(NoFeedback):
     """X = A sin(2πt/T + φ) r(t), with the half-cosine ramp r = ½ (1 − cos(π t / t_r)) for
     0 ≤ t ≤ t_r, r = 1 after (and r = 0 for t < 0). r(t_r) = 1 and r'(t_r) = 0, so X and U
     are continuous at the end of the ramp (the acceleration is not). With ``ramp = 0`` the
@@ -321,7 +323,7 @@ class Sinusoid:
                 "duration": T * math.asin(1.0 - 2 * _EDGE) / math.pi, "peak_velocity": peak}
 
 
-class RegularPiston(Sinusoid):
+class RegularPaddle(Sinusoid):
     """A regular wave of height H and period T by linear wavemaker theory: the sinusoid whose
     stroke S = H / (H/S)(kd) by Biesel's transfer function (``linear.py``), with the same ramp.
     ``paddle = "flap"`` uses the flap's transfer function (hinged at ``hinge_fraction`` · d
@@ -382,7 +384,7 @@ class RegularPiston(Sinusoid):
         return r
 
 
-class IrregularPiston:
+class IrregularPaddle(NoFeedback):
     """An irregular sea from a JONSWAP spectrum (Hs, Tp, γ; γ = 1: Pierson–Moskowitz): the
     wave components of ``linear.irregular_components`` (period ``duration``, random phases from
     ``seed``), each made by its own stroke amplitude a_i / (H/S)(k_i d), summed, with the
@@ -440,7 +442,7 @@ class IrregularPiston:
 # A user's record
 # --------------------------------------------------------------------------------------------
 
-class TimeSeries:
+class TimeSeries(NoFeedback):
     """A recorded paddle trajectory (t_i, X_i), interpolated.
 
     ``kind="cubic"``: a not-a-knot ``CubicSpline`` (C², the default); ``kind="pchip"``: the
@@ -570,6 +572,15 @@ _THEORY = {"first_order": first_order, "grimshaw": grimshaw_third_order,
            "grimshaw_third_order": grimshaw_third_order}
 
 
+def solitary_law(height: float, theory: str, depth: float, g: float, t_end: float,
+                 t0: float | None = None) -> "GoringSolitary":
+    """Goring's law for a solitary wave of ``height`` by ``theory`` (first_order, grimshaw),
+    integrated to ``t_end`` or until the wave has left the paddle, whichever is later."""
+    wave = _THEORY[theory](height, depth, g)
+    t0 = _default_t0(wave, 1e-4) if t0 is None else t0
+    return GoringSolitary(wave, t0=t0, t_end=max(t_end, _default_t_end(wave, t0)))
+
+
 def make_motion(spec: Mapping, depth: float, g: float, t_end: float):
     """The paddle law a case asks for.
 
@@ -606,22 +617,19 @@ def make_motion(spec: Mapping, depth: float, g: float, t_end: float):
         if theory not in _THEORY:
             raise ValueError(f"solitary theory {theory!r} is unknown; known: "
                              f"{', '.join(_THEORY)}")
-        H = _positive("height", given["height"])
-        wave = _THEORY[theory](H, depth, g)
         t0 = given.get("t0")
-        t0 = _default_t0(wave, 1e-4) if t0 is None else _positive("t0", t0)
-        horizon = max(t_end, _default_t_end(wave, t0))
-        return GoringSolitary(wave, t0=t0, t_end=horizon)
+        return solitary_law(_positive("height", given["height"]), theory, depth, g, t_end,
+                            t0=None if t0 is None else _positive("t0", t0))
     if kind == "sinusoid":
         return Sinusoid(given["amplitude"], given["period"], ramp=given.get("ramp", 0.0),
                         phase=given.get("phase", 0.0))
     if kind == "regular":
-        return RegularPiston(given["height"], given["period"], depth, g,
+        return RegularPaddle(given["height"], given["period"], depth, g,
                              ramp=given.get("ramp", 0.0), paddle=given.get("paddle", "piston"),
                              hinge_fraction=given.get("hinge_fraction", 1.0),
                              second_order=given.get("second_order", False))
     if kind == "irregular":
-        return IrregularPiston(given["hs"], given["tp"], given.get("gamma", 3.3),
+        return IrregularPaddle(given["hs"], given["tp"], given.get("gamma", 3.3),
                                given.get("duration", t_end), given.get("seed", 1), depth, g,
                                ramp=given.get("ramp", 0.0), paddle=given.get("paddle", "piston"),
                                hinge_fraction=given.get("hinge_fraction", 1.0))

@@ -12,8 +12,8 @@ boundary marks the particle as gone (``status = 1``).
 from __future__ import annotations
 
 from ...jit import inline, jit_parallel, prange
-from ...transfer.interpolant import interpolate
-from .locate import FOUND, HIT_BOUNDARY, barycentric, clamp_into, walk
+from ...meshquery.interpolant import interpolate
+from ...meshquery.locate import FOUND, HIT_BOUNDARY, barycentric, clamp_into, walk
 
 MAX_STEPS = 10_000
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...jit import inline, jit, jit_parallel, prange
+from ..jit import inline, jit, jit_parallel, prange
 
 FOUND, HIT_BOUNDARY, LOST = 0, 1, 2
 EPS = 1e-12
