@@ -85,10 +85,13 @@ def test_add_writer_refuses_what_is_not_a_writer_or_a_taken_name(tmp_path):
 def test_callbacks_run_on_their_schedule_and_can_stop_the_run(tmp_path):
     sim = Simulation(load_case(None, SMALL + ["time.end=1.0"]), tmp_path)
     seen = []
+    times = []
     sim.add_callback(Every(25), lambda model: seen.append(model.n_steps))
+    sim.add_callback(TimeInterval(0.15), lambda model: times.append(round(model.time, 9)))
     sim.add_callback(StopAfter(120))
     s = sim.run()
     assert seen == [25, 50, 75, 100]
+    assert times == [0.15, 0.3, 0.45]
     assert s["status"] == "stopped" and s["steps"] == 120
     assert "step 120" in s["reason"]
     # the run ended after that step, before time.end

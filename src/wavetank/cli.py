@@ -184,7 +184,7 @@ def _run(case, args) -> int:
         return 1
     keys = ["status", "steps", "wall_seconds", "period_theory", "period_measured",
             "energy_loss_after_4_periods", "amplitude_ratio_after_4_periods", "target_height",
-            "crest_height_t8", "crest_position_t8", "crest_position_theory_t8",
+            "crest_profile_time", "crest_height", "crest_position", "crest_position_theory",
             "celerity_measured", "celerity_theory", "volume_drift"] + WAVE_TRAIN_KEYS
     _print_figures(summary, keys)
     if summary["status"] != "completed":

@@ -111,9 +111,15 @@ class StepOptions:
 class Model:
     """Mesh + particles + the operators of the P0–P1 scheme. ``step(dt)`` advances one Δt.
 
-    ``switch_mesh`` (a second triangulation of the same nodes: the structured mesh's rectangles
-    split along the other diagonal, ``mesh.diagonal = "switching"``): the step uses the first
-    mesh for ``switch_steps`` steps, then the second for as many, and so on; at each switch
+    Built from parts (``build.build_model`` makes them from a case): per triangulation a
+    :class:`MeshOperators` (pressure solver, gradient projector, vertex averaging, particle
+    shifter, mesh motion), the particles, the transfer, the :class:`Boundaries`, the
+    :class:`StepOptions` and the wavemaker (a ``waves.wavemaker.Wavemaker``), plus the air
+    reseeding ``(n_min, n_max, rng)`` and the damping zone ``(x_start, x_end, σ_max)``.
+
+    Two ``operators`` (a switching mesh, ``mesh.diagonal = "switching"``: the same nodes
+    triangulated along the other diagonal): the step uses the first mesh for
+    ``switch_steps`` steps, then the second for as many, and so on; at each switch
     the particles are located in the other mesh's cells (each stays in its rectangle) and the
     other mesh is moved to the paddle's position. Nothing else carries over: the particles
     are the state. Why: a mesh whose rectangles all share one diagonal is not its own mirror

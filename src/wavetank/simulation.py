@@ -151,7 +151,8 @@ class Simulation:
         """``add_callback(Every(n), fn)``: ``fn(model)`` after every n-th step (or on any
         schedule of ``wavetank.schedules``); ``add_callback(callback)``: a
         :class:`wavetank.callbacks.Callback`, called as ``callback(sim)``."""
-        self.callbacks.append(schedule if fn is None else FunctionCallback(schedule, fn))
+        self.callbacks.append(schedule if fn is None else FunctionCallback(
+            schedule, fn, name=f"callback{len(self.callbacks)}"))
 
     def stop(self, status: str, reason: str) -> None:
         """End the run after this step with ``status`` ("interrupted", ...) and ``reason``."""
@@ -265,6 +266,9 @@ class Simulation:
             self.clock.inv_h = 1.0 / np.sqrt(2.0 * model.mesh.areas)
             events.restore(meta["clock"])
             self.checkpointer.schedule.register(events, self.checkpointer.name)  # the new interval
+            for a in self.writers + self.callbacks + [check]:
+                if a.name not in events.next:   # added since, or its times all passed
+                    a.schedule.register(events, a.name)
             events.skip_to(model.time)
             self.n_water0 = int(meta["n_water0"])
         else:

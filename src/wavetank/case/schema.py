@@ -348,21 +348,6 @@ class Wavemaker(_Table):
                              "the correction is Madsen's for a regular wave from a piston")
         return self
 
-    def spec(self) -> dict:
-        if self.motion == "solitary":
-            return {"kind": "solitary", "height": self.height, "theory": self.theory}
-        if self.motion == "sinusoid":
-            return {"kind": "sinusoid", "amplitude": self.amplitude, "period": self.period,
-                    "ramp": self.ramp}
-        if self.motion == "regular":
-            return {"kind": "regular", "height": self.height, "period": self.period,
-                    "ramp": self.ramp, "paddle": self.kind, "second_order": self.second_order}
-        if self.motion == "irregular":
-            return {"kind": "irregular", "hs": self.hs, "tp": self.tp, "gamma": self.gamma,
-                    "duration": self.duration, "seed": self.seed, "ramp": self.ramp,
-                    "paddle": self.kind}
-        return {"kind": "csv", "file": self.file}
-
 
 class Absorption(_Table):
     """A damping zone at the far wall: over the last ``length`` m the velocity is relaxed
