@@ -91,7 +91,7 @@ def test_callbacks_run_on_their_schedule_and_can_stop_the_run(tmp_path):
     sim.add_callback(StopAfter(120))
     s = sim.run()
     assert seen == [25, 50, 75, 100]
-    assert times == [0.15, 0.3, 0.45]
+    assert times == [0.15, 0.3, 0.45, 0.6]      # 0.6: the step the stop came after
     assert s["status"] == "stopped" and s["steps"] == 120
     assert "step 120" in s["reason"]
     # the run ended after that step, before time.end
