@@ -2,10 +2,10 @@
 """Cost of one time step per transfer, against the paper's (issue #5: "no more than 1.5× the
 step cost of the paper's transfer").
 
-    python benchmarks/step_cost.py [--steps 150] [--reps 3] [--case cases/standing_wave.toml]
+    python -m benchmarks.step_cost [--steps 150] [--reps 3] [--case cases/standing_wave.toml]
 
 Builds the model of the case (Table 1 by default: 80 × 40 × 2 cells, 500 000 particles) once
-per variant of ``validation/dissipation.py`` (the paper's scheme as printed; with particle
+per variant of ``research/dissipation.py`` (the paper's scheme as printed; with particle
 shifting; the adjoint transfer + shifting; adjoint XPIC + the ρ-weighted Eq. 12 + shifting),
 takes ``--warmup`` steps, then times ``--steps`` steps at the case's Δt. The variants are
 interleaved ``--reps`` times and each keeps its least time per step, so a burst of foreign load
@@ -24,10 +24,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src"))
-sys.path.insert(0, str(ROOT / "validation"))
 
-from dissipation import VARIANTS  # noqa: E402
+from research.dissipation import VARIANTS  # noqa: E402
 from wavetank import load_case  # noqa: E402
 from wavetank.build import build_model  # noqa: E402
 from wavetank.jit import get_threads  # noqa: E402

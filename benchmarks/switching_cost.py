@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Cost of a step with mesh.diagonal = "switching" against the one-diagonal mesh (issue #8).
 
-    python benchmarks/switching_cost.py [--case cases/regular_intermediate.toml] [--steps 150]
+    python -m benchmarks.switching_cost [--case cases/regular_intermediate.toml] [--steps 150]
 
 Builds the case (a piston flume: the mesh moves every step) with ``mesh.diagonal = "right"``
 and with ``"switching"`` (``mesh.switch_steps`` 50 by default, so 150 steps hold three
@@ -20,13 +20,10 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src"))
-sys.path.insert(0, str(ROOT / "validation"))
-sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from wavetank import load_case  # noqa: E402
 from wavetank.build import build_model  # noqa: E402
-from step_cost import run_settings, store_entry, time_steps  # noqa: E402
+from benchmarks.step_cost import run_settings, store_entry, time_steps  # noqa: E402
 
 VARIANTS = {"right": ["mesh.diagonal=right"], "switching": ["mesh.diagonal=switching"]}
 

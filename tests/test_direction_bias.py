@@ -1,21 +1,17 @@
-"""validation/direction_bias.py, reduced (the sweep's rules at 0.75×, 3 periods, a 5 λ tank).
+"""research/direction_bias.py, reduced (the sweep's rules at 0.75×, 3 periods, a 5 λ tank).
 
 Physics it checks: the packet travels at about linear theory's group velocity; the whole
 set-up mirrored (the packet sent −x on the left split, the mirror image of +x on the right
 split) gives the same figure to 0.005 per wavelength (measured 0.9655 and 0.9648); and the
 mesh's known direction bias is there and pinned: on the right split +x and −x differ by
-0.038 per wavelength at these rules (README, "Which operator makes the bias"), so a change
+0.038 per wavelength at these rules (docs/development/wave-trains.md, "direction bias"), so a change
 that removes it or makes it worse shows; with the two splits taking turns
 (mesh.diagonal = "switching") it cancels."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
-from direction_bias import run  # noqa: E402
+from research.direction_bias import run
 
 SMALL = dict(refine=0.75, sample=0.01, periods=3.0, wavelengths=5.0)
 

@@ -1,9 +1,8 @@
-"""validation/dissipation.py (#5 item 3) on its coarsest level for one second, so it can't rot:
+"""research/dissipation.py (#5 item 3) on its coarsest level for one second, so it can't rot:
 it must run, write its JSON and figure, and its fundamental-mode recorder must measure the
 initial wave it is given."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 from pathlib import Path
@@ -14,10 +13,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _load():
-    spec = importlib.util.spec_from_file_location("dissipation", ROOT / "validation" / "dissipation.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    import research.dissipation
+    return research.dissipation
 
 
 def test_dissipation_study_runs_and_measures_the_initial_fundamental(tmp_path):
@@ -42,18 +39,11 @@ def test_dissipation_study_runs_and_measures_the_initial_fundamental(tmp_path):
     assert rep["convergence_rate_of_loss"] == {"mass": {}}
 
 
-def _load_script(path: Path, name: str):
-    spec = importlib.util.spec_from_file_location(name, path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def test_stability_script_runs_and_summarises_per_period(tmp_path):
-    """validation/stability.py on the coarse mesh for 2 periods: it runs the default variant
+    """research/stability.py on the coarse mesh for 2 periods: it runs the default variant
     (adjoint XPIC), writes its JSON and figure, and its per-period summary starts at the
     initial wave energy (E_wave(0) = E0 for the cosine, within the columns' averaging)."""
-    mod = _load_script(ROOT / "validation" / "stability.py", "stability")
+    import research.stability as mod
     assert mod.main(["--periods", "2", "--sample", "0.1", "--set", "mesh.nx=20",
                      "--set", "mesh.ny=10", "--set", "particles.spacing=0.1",
                      "--set", "time.dt=0.005", "--tag", "smoke", "--out", str(tmp_path)]) == 0
@@ -70,7 +60,7 @@ def test_stability_script_runs_and_summarises_per_period(tmp_path):
 def test_step_cost_script_writes_its_ratios(tmp_path):
     """benchmarks/step_cost.py on a tiny mesh (no timing is checked: only that it runs every
     variant and stores the ratios to the paper's step)."""
-    mod = _load_script(ROOT / "benchmarks" / "step_cost.py", "step_cost")
+    import benchmarks.step_cost as mod
     bench = tmp_path / "bench.json"
     bench.write_text(json.dumps({"kept": 1}))
     mod.main(["--steps", "3", "--warmup", "1", "--reps", "1", "--set", "mesh.nx=20",
@@ -85,12 +75,9 @@ def test_step_cost_script_writes_its_ratios(tmp_path):
 
 
 def test_shift_dissipation_study_runs_and_measures_the_initial_fundamental(tmp_path):
-    """validation/shift_dissipation.py for 0.5 s: its JSON holds the run, and the first a1
+    """research/shift_dissipation.py for 0.5 s: its JSON holds the run, and the first a1
     peak is the 0.025 m cosine averaged over 0.0785 m columns (sinc(k Δx / 2) = 0.9990)."""
-    spec = importlib.util.spec_from_file_location(
-        "shift_dissipation", ROOT / "validation" / "shift_dissipation.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    import research.shift_dissipation as mod
     report = tmp_path / "r.json"
     assert mod.main(["--variants", "defaults", "--set", "time.end=0.5", "--out",
                      str(tmp_path / "out"), "--report", str(report)]) == 0
@@ -104,11 +91,11 @@ def test_shift_dissipation_study_runs_and_measures_the_initial_fundamental(tmp_p
 
 @pytest.mark.parametrize("refine", [1.0, 1.5])
 def test_wave_train_sweep_resolution_rule(refine):
-    """``validation/wave_trains.py --sweep --refine``: the flume for each kd loads, holds
+    """``python -m research.wave_train_sweep --sweep --refine``: the flume for each kd loads, holds
     40 ``refine`` cells per wavelength (or more, to keep cells at most 2 : 1), at least 1.2
     ``refine`` rows and 4 ``refine`` particles per wave height, and the still water on a row
     of nodes."""
-    mod = _load_script(ROOT / "validation" / "wave_trains.py", "wave_trains_script")
+    import research.wave_train_sweep as mod
     from wavetank import load_case
     from wavetank.waves.linear import wavenumber
     for kd in mod.SWEEP_KD:

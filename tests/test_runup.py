@@ -66,12 +66,8 @@ def test_reduced_solitary_runup_follows_synolakis(tmp_path):
     lab gauge is zeroed so) 0.82 of the law. (With the free shift: 1.24 and 1.05.) Tolerance
     25%: the resolution (0.75 cells per wave height), and the law's own scatter against
     experiments (±10%)."""
-    import sys
-    from pathlib import Path
-
     from wavetank import Simulation
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
-    from runup import runup_metrics
+    from wavetank.diagnostics.runup import runup_metrics
 
     case = load_case("cases/runup_beach.toml", [
         "domain.length=6.0", "bed.points=[[0, 0], [3.5, 0], [6.0, 0.5]]",

@@ -64,8 +64,9 @@ def _print_figures(d: dict, keys) -> None:
 
 
 def _analyse(run_dir: str) -> int:
-    from .diagnostics.wave_trains import wave_train_figures_of_run
+    from .diagnostics.wave_trains import wave_train_figures
     from .output.files import atomic_write_json
+    from .results import open_run
 
     d = Path(run_dir)
     for need in ("case.toml", "gauges.csv"):
@@ -74,7 +75,13 @@ def _analyse(run_dir: str) -> int:
                   "(the --out of wavetank run)", file=sys.stderr)
             return 2
     try:
-        fig = wave_train_figures_of_run(d)
+        run = open_run(d)
+        wm = run.case.wavemaker
+        if wm is None or wm.motion not in ("regular", "irregular"):
+            raise ValueError("not a wave-train run (wavemaker.motion must be 'regular' or "
+                             "'irregular')")
+        g = run.gauges
+        fig = wave_train_figures(run.case, g.index.to_numpy(), g.to_numpy(), run.gauge_x)
     except ValueError as err:
         print(f"wavetank: cannot analyse {d}: {err}", file=sys.stderr)
         return 2

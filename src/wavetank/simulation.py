@@ -232,6 +232,19 @@ def _case_differences(a: dict, b: dict, prefix: str = "") -> list[str]:
     return diffs
 
 
+def _one_blas_thread(fn):
+    """Run ``fn`` with BLAS on one thread (its calls here are short vector operations, where a
+    thread pool costs more than it gives); the caller's setting is restored afterwards."""
+    import functools
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        from threadpoolctl import threadpool_limits
+        with threadpool_limits(1, "blas"):
+            return fn(*args, **kwargs)
+    return wrapper
+
+
 class Simulation:
     """Runs a model to ``case.time.end``: fixed or adaptive Δt, outputs, guard, checkpoints.
 
@@ -284,6 +297,7 @@ class Simulation:
         return f"adaptive steps (first {self.dt:.3g} s, cfl {self.case.time.cfl:g})"
 
     # ---- the run ----------------------------------------------------------------------
+    @_one_blas_thread
     def run(self) -> dict:
         case, model, out = self.case, self.model, self.out
         tm = case.time
@@ -363,10 +377,14 @@ class Simulation:
             key = (kind, round(model.time, 9))
             if key in written:
                 return
-            if kind == "f" and fields and model.last.pressure is not None:
-                written.add(key)   # fields need a solved step (no pressure exists at t = 0)
+            if kind == "f" and fields:
+                written.add(key)
+                p, u, rho = model.last.pressure, model.last.cell_u, model.last.cell_rho
+                if p is None:   # t = 0: the particles' cell means; no pressure is solved yet
+                    f0 = model.transfer.to_mesh(model.particles, model.mesh)
+                    u, rho = f0.u, f0.rho
                 write_mesh_snapshot(fields, model.time, model.mesh.nodes, model.mesh.triangles,
-                                    model.last.pressure, model.last.cell_u, model.last.cell_rho)
+                                    p, u, rho)
             elif kind == "p" and parts:
                 written.add(key)
                 p = model.particles
@@ -388,6 +406,7 @@ class Simulation:
         if self._ckpt is None:
             if clock.due("profile", model.time):
                 diag.profile(out)
+            snapshot("f")
             snapshot("p")
         status, reason, last_ckpt = "completed", None, None
         wall0 = _time.perf_counter()
@@ -732,16 +751,37 @@ def _threads() -> int:
     return get_threads()
 
 
+_BAR_FORMAT = "{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]"
+
+
 def _progress_bar(case: Case, enabled: bool, t0: float):
-    """Progress in simulated seconds (steps may vary in length)."""
+    """Progress in simulated seconds (steps may vary in length). The first step compiles the
+    numba kernels on a fresh install, so until it is done the bar says so instead of an ETA,
+    and the rate is measured from the end of the first step."""
     if not enabled:
         return None
     import sys
 
     from tqdm import tqdm
 
+    class _Bar(tqdm):
+        _warm = False
+
+        def update(self, n=1):
+            if self._warm:
+                return super().update(n)
+            self._warm = True
+            self.n += n
+            self.initial = self.n            # the rate (and ETA) counts from here on
+            self.start_t = self.last_print_t = self._time()
+            self.last_print_n = self.n
+            self.bar_format = _BAR_FORMAT
+            self.refresh()
+            return True
+
     tty = sys.stderr.isatty()
-    return tqdm(total=case.time.end - case.time.start, initial=t0 - case.time.start,
-                desc=case.run.name, dynamic_ncols=True,
-                mininterval=0.5 if tty else 30.0, file=sys.stderr,
-                bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
+    bar = _Bar(total=case.time.end - case.time.start, initial=t0 - case.time.start,
+               desc=case.run.name, dynamic_ncols=True,
+               mininterval=0.5 if tty else 30.0, file=sys.stderr,
+               bar_format="{desc}: first step, compiling kernels (first run only) ...")
+    return bar

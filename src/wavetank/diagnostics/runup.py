@@ -14,6 +14,8 @@ reads, to within one bin (the bin width sets the resolution: R to bin_width · s
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..particles.state import WATER
@@ -64,3 +66,58 @@ class RunupGauge:
     def sample(self, particles) -> list[float]:
         xs = self.shoreline(particles)
         return [xs, float(self.bed(np.array([xs]))[0]) - self.still]
+
+
+def synolakis(height_over_depth: float, cot_beta: float) -> float:
+    """R/d of a non-breaking solitary wave on a plane beach (Synolakis 1987, Eq. 28)."""
+    return 2.831 * math.sqrt(cot_beta) * height_over_depth ** 1.25
+
+
+def runup_metrics(run_dir, case) -> tuple[dict, tuple]:
+    """Run-up figures of a finished beach run against Synolakis's law: the largest run-up R
+    from ``probes.csv`` (``probes.runup``), the incident height at the toe gauge (the last
+    one in ``gauges.csv``, on the wave's first passage), the reading of the tank at rest, and
+    R/d over the law for the target height and for the toe height. Returns the figures and
+    the series ``(t, R, shoreline x)``."""
+    from pathlib import Path
+
+    from ..output.timeseries import read_csv_series
+
+    run_dir = Path(run_dir)
+    cols, pr = read_csv_series(run_dir / "probes.csv")
+    t = pr[:, 0]
+    R = pr[:, cols.index("runup_m")]
+    xs = pr[:, cols.index("runup_shoreline_x_m")]
+    gcols, g = read_csv_series(run_dir / "gauges.csv")
+    d = case.initial.depth
+    bed = np.asarray(case.bed.points, dtype=float)
+    slope = (bed[-1, 1] - bed[-2, 1]) / (bed[-1, 0] - bed[-2, 0])
+    cot = 1.0 / slope
+    toe = gcols[-1]
+    H = case.wavemaker.height
+    # the incident wave at the toe: its first passage (later the beach's reflection adds to it)
+    eta = g[:, -1]
+    first = int(np.flatnonzero(eta > 0.5 * H)[0])
+    K = math.sqrt(3 * H / (4 * d ** 3))
+    c = math.sqrt(9.81 * (d + H))
+    win = (g[:, 0] >= g[first, 0]) & (g[:, 0] <= g[first, 0] + 2.0 / (K * c))
+    H_toe = float(eta[win].max())
+    t_toe = float(g[first, 0])
+    # the shoreline before any wave: what the tank at rest reads (its creep up the slope)
+    rest = (t >= 1.0) & (t <= t_toe - 0.5)
+    baseline = float(np.mean(R[rest])) if rest.any() else float("nan")
+    i = int(np.argmax(R))
+    out = {"depth": d, "cot_beta": cot, "target_height": H, "toe_gauge": toe,
+           "height_at_toe": H_toe, "height_at_toe_over_target": H_toe / H,
+           "runup_max": float(R[i]), "runup_max_over_depth": float(R[i]) / d,
+           "runup_time": float(t[i]), "shoreline_x_max": float(xs[i]),
+           "runup_at_rest": baseline, "runup_at_rest_seeded": float(R[0]),
+           "runup_max_above_rest_over_depth": (float(R[i]) - baseline) / d,
+           "synolakis_target": synolakis(H / d, cot),
+           "synolakis_toe": synolakis(H_toe / d, cot)}
+    out["runup_over_synolakis_target"] = out["runup_max_over_depth"] / out["synolakis_target"]
+    out["runup_over_synolakis_toe"] = out["runup_max_over_depth"] / out["synolakis_toe"]
+    out["runup_above_rest_over_synolakis_toe"] = (out["runup_max_above_rest_over_depth"]
+                                                  / out["synolakis_toe"])
+    out["breaking_limit_height_over_depth"] = 0.818 * cot ** (-10.0 / 9.0)
+    return out, (t, R, xs)

@@ -1,4 +1,8 @@
-"""ParaView output: numbered ``.vtu`` files via meshio plus a ``.pvd`` collection listing their times."""
+"""ParaView output: numbered ``.vtu`` files via meshio plus a ``.pvd`` collection listing their times.
+
+Each ``.vtu`` also carries its time as field data ``TimeValue`` (what ParaView reads from a
+single file), and the mesh and particle series share one time axis from t = 0.
+"""
 from __future__ import annotations
 
 import os
@@ -31,6 +35,18 @@ def pvd_text(entries: list[tuple[float, str]]) -> str:
         lines.append(f'    <DataSet timestep="{float(t)!r}" group="" part="0" file={quoteattr(fname)}/>')
     lines += ["  </Collection>", "</VTKFile>", ""]
     return "\n".join(lines)
+
+
+def _add_time_value(path: str | os.PathLike, t: float) -> None:
+    """Add ``<FieldData>`` with the snapshot's ``TimeValue`` to a ``.vtu`` written by meshio
+    (whose writer leaves field data out), so ParaView shows the time of a file opened alone."""
+    text = Path(path).read_text(encoding="utf-8")
+    tag = "<UnstructuredGrid>"
+    if tag not in text:
+        raise ValueError(f"{path}: no {tag} element to add the TimeValue to")
+    block = (f'{tag}\n<FieldData>\n<DataArray type="Float64" Name="TimeValue" '
+             f'NumberOfTuples="1" format="ascii">{float(t)!r}</DataArray>\n</FieldData>')
+    Path(path).write_text(text.replace(tag, block, 1), encoding="utf-8")
 
 
 class PvdSeries:
@@ -97,6 +113,7 @@ class PvdSeries:
         os.close(fd)
         try:
             meshio.write(tmp, mesh, file_format="vtu", binary=True)
+            _add_time_value(tmp, t)
             public_mode(tmp)
             os.replace(tmp, target)
         except BaseException:
@@ -110,10 +127,15 @@ class PvdSeries:
 
 def write_mesh_snapshot(series: PvdSeries, t: float, mesh_nodes, triangles, pressure,
                         cell_velocity, cell_density) -> Path:
-    """Write the mesh with nodal ``pressure`` and per-cell ``velocity`` and ``density``."""
+    """Write the mesh with nodal ``pressure`` and per-cell ``velocity`` and ``density``.
+
+    ``pressure`` None (the initial state, before any pressure has been solved) is written as
+    NaN, so the snapshot at t = 0 still shows the density and velocity."""
+    nodes = np.asarray(mesh_nodes, dtype=float)
+    p = np.full(nodes.shape[0], np.nan) if pressure is None else np.asarray(pressure, dtype=float)
     return series.write(
-        t, np.asarray(mesh_nodes, dtype=float), [("triangle", np.asarray(triangles))],
-        point_data={"pressure": np.asarray(pressure, dtype=float)},
+        t, nodes, [("triangle", np.asarray(triangles))],
+        point_data={"pressure": p},
         cell_data={"velocity": np.asarray(cell_velocity, dtype=float),
                    "density": np.asarray(cell_density, dtype=float)})
 

@@ -24,7 +24,7 @@ For each run it records, every ``--sample`` seconds:
 * ``scatter``: the particle-velocity scatter about the mesh field, rms over the water
   particles of |u_p − ũ(x_p)| over the rms of |ũ(x_p)| (FLIP noise: it must not grow).
 
-and writes into ``--out`` (default ``validation/out/dissipation``) each run's
+and writes into ``--out`` (default ``research/out/dissipation``) each run's
 ``<variant>/<level>/result.json`` as soon as it ends (``--reuse`` takes them instead of
 running again), then ``dissipation.json`` (per
 variant and resolution: both energy losses after 4 periods, the crowding part, the period and
@@ -37,9 +37,9 @@ A run that blows up (the guard stops it) is recorded with ``status = "failed"``,
 and the figures up to then. Cost: the fine runs are Table 1 (15 000 steps, about 5 min each
 on two cores); the medium and coarse ones take about 1 min and 10 s.
 
-    python validation/dissipation.py                          # all variants, all resolutions
-    python validation/dissipation.py --levels coarse,medium   # a quicker look
-    python validation/dissipation.py --variants mass
+    python -m research.dissipation                          # all variants, all resolutions
+    python -m research.dissipation --levels coarse,medium   # a quicker look
+    python -m research.dissipation --variants mass
 """
 from __future__ import annotations
 
@@ -236,7 +236,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--variants", default=",".join(VARIANTS))
     ap.add_argument("--levels", default=",".join(LEVELS))
-    ap.add_argument("--out", default=str(ROOT / "validation" / "out" / "dissipation"))
+    ap.add_argument("--out", default=str(ROOT / "research" / "out" / "dissipation"))
     ap.add_argument("--sample", type=float, default=0.05, help="sampling interval (s)")
     ap.add_argument("--set", dest="overrides", action="append", default=[],
                     help="extra case overrides for every run (e.g. time.end=2 for a smoke test)")

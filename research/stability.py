@@ -1,7 +1,7 @@
 """Long-run stability of the standing wave (issue #5: "stable for 50 periods, no noise growth").
 
 Runs ``cases/standing_wave.toml`` (Table 1's mesh and particles: 80 × 40 × 2 cells, 500 000
-particles) with one of ``validation/dissipation.py``'s transfer variants for ``--periods``
+particles) with one of ``research/dissipation.py``'s transfer variants for ``--periods``
 periods of the linear theory (3.737 s each) and samples, with dissipation.py's ``Recorder``:
 the wave energy E_wave / E0, the fundamental's amplitude a1 and the particle-velocity scatter
 about the mesh field, rms |u_p − ũ(x_p)| / rms |ũ(x_p)| over the water particles (FLIP noise).
@@ -10,12 +10,12 @@ The scatter peaks at every flow reversal, where |ũ| → 0 while the noise does 
 summarised per period by its median. "No noise growth" is read as: the median scatter of the
 last five periods is no more than that of periods 2–6 (the first period carries the start-up).
 
-    python validation/stability.py                                 # xpic_shift, 50 periods, Δt = 0.001 s
-    python validation/stability.py --set time.step=adaptive --set time.gravity_cfl=0.063 \\
+    python -m research.stability                                 # xpic_shift, 50 periods, Δt = 0.001 s
+    python -m research.stability --set time.step=adaptive --set time.gravity_cfl=0.063 \\
         --set time.dt=0.01 --tag adaptive                          # #4's adaptive settings
 
 Writes ``<out>/<variant>_<tag>/stability.json`` and ``stability.png`` (default out
-``validation/out/stability``); the figures are kept as soon as the run ends or fails.
+``research/out/stability``); the figures are kept as soon as the run ends or fails.
 """
 from __future__ import annotations
 
@@ -30,13 +30,11 @@ import numpy as np
 from matplotlib.figure import Figure
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "validation"))
-
-from dissipation import CASE, VARIANTS, Recorder  # noqa: E402
-from wavetank import Simulation, load_case  # noqa: E402
-from wavetank.diagnostics.analysis import standing_wave_omega  # noqa: E402
-from wavetank.model import BlowUpError  # noqa: E402
-from wavetank.output.files import atomic_write_json  # noqa: E402
+from research.dissipation import CASE, VARIANTS, Recorder
+from wavetank import Simulation, load_case
+from wavetank.diagnostics.analysis import standing_wave_omega
+from wavetank.model import BlowUpError
+from wavetank.output.files import atomic_write_json
 
 
 def per_period(t, values, T, n_periods, reduce=np.median):
@@ -91,7 +89,7 @@ def main(argv=None) -> int:
     ap.add_argument("--set", dest="overrides", action="append", default=[],
                     help="extra case overrides (the time step, a coarser mesh for a smoke run)")
     ap.add_argument("--tag", default="fixed", help="name of this run's folder suffix")
-    ap.add_argument("--out", default=str(ROOT / "validation" / "out" / "stability"))
+    ap.add_argument("--out", default=str(ROOT / "research" / "out" / "stability"))
     args = ap.parse_args(argv)
     probe = load_case(CASE, VARIANTS[args.variant] + args.overrides)
     k = probe.initial.wavenumber(probe.domain.length)

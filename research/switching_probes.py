@@ -9,7 +9,7 @@ steps. ``--profile``: the water particles' kinetic + potential energy step by st
 change averaged by the step's place in the turn (does the loss come at the switch, or spread
 over the turn?). Figures go to ``direction_bias.json`` under ``_switch_cost_probes``.
 
-    python validation/switching_probes.py --settings --profile
+    python -m research.switching_probes --settings --profile
 """
 from __future__ import annotations
 
@@ -21,13 +21,12 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-from direction_bias import packet_case, period_of, run, start_packet  # noqa: E402
+from research.direction_bias import packet_case, period_of, run, start_packet
 
-from wavetank.build import build_model  # noqa: E402
-from wavetank.case.load import apply_overrides, case_from_dict  # noqa: E402
-from wavetank.output.files import atomic_write_json  # noqa: E402
-from wavetank.particles.state import WATER  # noqa: E402
+from wavetank.build import build_model
+from wavetank.case.load import apply_overrides, case_from_dict
+from wavetank.output.files import atomic_write_json
+from wavetank.particles.state import WATER
 
 SMALL = dict(refine=0.75, sample=0.01, periods=3.0, wavelengths=5.0)
 KD, DEPTH = 2.0, 0.5

@@ -27,10 +27,10 @@ mirror image (``mesh.diagonal = "left"``) swaps them. The resolution is the swee
 ``--refine`` (default 1.5: 60 cells per wavelength, 1.8 rows and 6 particles per wave
 height, Δt = T/800). ``--set`` changes the base case (e.g. ``transfer.pic_fraction=1``).
 
-    python validation/direction_bias.py --kd 2 --direction +x --tag right
-    python validation/direction_bias.py --kd 2 --direction +x --set mesh.diagonal=left --tag left
+    python -m research.direction_bias --kd 2 --direction +x --tag right
+    python -m research.direction_bias --kd 2 --direction +x --set mesh.diagonal=left --tag left
 
-Results go into ``validation/results/direction_bias.json`` (``--report``), one entry per tag.
+Results go into ``research/results/direction_bias.json`` (``--report``), one entry per tag.
 About 2 min a run at kd = 2 on one thread.
 """
 from __future__ import annotations
@@ -53,8 +53,7 @@ from wavetank.particles.state import AIR, WATER
 from wavetank.waves.linear import group_velocity, period_of
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "validation"))
-from wave_trains import _sweep_nx, _sweep_row_height, _sweep_wave_height  # noqa: E402
+from research.wave_train_sweep import _sweep_nx, _sweep_row_height, _sweep_wave_height
 
 
 def packet_case(kd: float, refine: float = 1.5, depth: float = 0.5, g: float = 9.81,
@@ -212,7 +211,7 @@ def main(argv=None) -> int:
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     ap.add_argument("--tag", required=True)
     ap.add_argument("--report", type=Path,
-                    default=ROOT / "validation" / "results" / "direction_bias.json")
+                    default=ROOT / "research" / "results" / "direction_bias.json")
     args = ap.parse_args(argv)
     r = run(args.kd, 1 if args.direction == "+x" else -1, args.overrides, args.refine,
             args.sample, args.periods, args.wavelengths)

@@ -15,11 +15,11 @@ potential over its initial value, the velocity scatter). For each variant it wri
 * ``decay_rate_per_period_fit``: 1 − exp(−γ T) of the damped-cosine fit (as dissipation.py);
 * status, wall time, steps.
 
-into ``validation/results/shift_dissipation.json`` (``--report``) as each run ends. About a
+into ``research/results/shift_dissipation.json`` (``--report``) as each run ends. About a
 minute a run on one thread.
 
-    python validation/shift_dissipation.py                       # every variant
-    python validation/shift_dissipation.py --variants defaults,no_shift
+    python -m research.shift_dissipation                       # every variant
+    python -m research.shift_dissipation --variants defaults,no_shift
 """
 from __future__ import annotations
 
@@ -38,8 +38,7 @@ from wavetank.model import BlowUpError
 from wavetank.output.files import atomic_write_json
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "validation"))
-from dissipation import Recorder  # noqa: E402
+from research.dissipation import Recorder
 
 CASE = ROOT / "cases" / "standing_wave_kd1.toml"
 VARIANTS = {
@@ -121,8 +120,8 @@ def run_one(name: str, overrides: list[str], out: Path) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--variants", default=",".join(VARIANTS))
-    ap.add_argument("--out", default=str(ROOT / "validation" / "out" / "shift_dissipation"))
-    ap.add_argument("--report", default=str(ROOT / "validation" / "results" /
+    ap.add_argument("--out", default=str(ROOT / "research" / "out" / "shift_dissipation"))
+    ap.add_argument("--report", default=str(ROOT / "research" / "results" /
                                             "shift_dissipation.json"))
     ap.add_argument("--set", dest="overrides", action="append", default=[],
                     help="extra case overrides for every run (e.g. time.end=1)")
