@@ -14,12 +14,10 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 
-# mesh.diagonal = "switching": steps per turn when the case gives none (README, wave trains)
+# mesh.diagonal = "switching": steps per turn when the case gives none (T/16 at Δt = T/800)
 SWITCH_STEPS = 50
-# a crossed mesh's triangles hold a quarter of a rectangle: fewer than this many seeded
-# particles in each and the flow blows up (5.2 per triangle: the standing wave of
-# validation/shift_dissipation.py at 60 x 30 rectangles doubled its energy by 2.9 s; 3.45: a
-# kd = 2 wave train lost 74% of its water by 5 s; 7.8 and 10.4 ran)
+# a crossed mesh's triangles hold a quarter of a rectangle: with fewer seeded particles than
+# this in each the flow blows up (docs/development/wave-trains.md, "crossed")
 CROSSED_MIN_PER_CELL = 6
 
 
@@ -48,40 +46,30 @@ class Mesh(_Table):
     of the still-water line (the line on a row of nodes, the band rounded up to whole rows) and
     rows of about domain.height / ny below and above (``wavetank.mesh.structured.graded_rows``).
     Keep the particle rows commensurate with the band's rows (size_surface a whole multiple of
-    particles.spacing): a still tank with 0.0125 m rows and 0.0075 m particles stirred to 28
-    times the kinetic energy of the uniform mesh in 4 s, with 0.00625 m it stayed as still.
-    Measured on regular waves (kd 2.5, 2.4 rows per wave height in the band) it did worse than
-    the uniform mesh either way (README, wave trains).
+    particles.spacing), or a still tank starts to stir.
     """
 
-    kind: Literal["structured", "file", "gmsh"] = "structured"
+    kind: Literal["structured", "file", "gmsh"] = Field("structured",
+            description="how the mesh is made: 'structured' (nx × ny rectangles), 'file' "
+                        "(triangles read from mesh.file) or 'gmsh' (a boundary-fitted mesh "
+                        "above the bed, cells of mesh.size)")
     nx: int | None = Field(None, gt=0, le=100_000, description="cells along x (structured)")
     ny: int | None = Field(None, gt=0, le=100_000, description="cells along y (structured)")
     diagonal: Literal["right", "left", "alternate", "crossed", "switching"] = Field(
-        "right", description="structured: how each rectangle is split. 'right' (the paper's "
-        "mesh): the diagonal from bottom-left to top-right; 'left': the other one; "
-        "'alternate': the two in a checkerboard; 'crossed': four triangles about a node at "
-        "the centre (twice the cells and about twice the nodes; it needs 6 or more seeded "
-        "particles per triangle). Only 'crossed', and 'alternate' with an even nx, are their "
-        "own mirror image: on 'right' a wave train travelling towards +x grows and on 'left' "
-        "it decays (validation/wave_trains.py --sweep, kd = 2 at the cases' 1.5x "
-        "resolution: first harmonic 2 wavelengths out over 1 out 1.032 and 0.953; at 2x "
-        "1.010 and 0.988); 'alternate' damps it (0.923). 'switching': 'right' for "
-        "switch_steps steps, then 'left' for as many, in turns, so the two biases cancel "
-        "(a step costs 1.02 times the one-diagonal mesh's; the kd = 2 sweep flume at 1.5x: "
-        "1.018 and 0.994; every kd from 0.5 to 3 generated within 2.4%; see the README, wave "
-        "trains)")
-    switch_steps: int | None = Field(None, ge=1, le=10_000_000, description="with diagonal = "
-                              "'switching': steps on one triangulation before the other takes "
-                              "over (default 50). Keep a turn well under a wave period: every switch jolts "
-                              "the flow a little, and switches at a fixed phase of the wave "
-                              "force its harmonics (every T/4 the second harmonic doubled, "
-                              "kd = 1: 0.06 -> 0.12 of the first); every T/16 (50 steps at "
-                              "T/800) they do not. Each switch also costs a little energy: a "
-                              "kd = 2 packet at 60 cells per wavelength lost 1.0% of its "
-                              "amplitude per wavelength at 50 steps, 2.9% switching every step. "
-                              "With a regular or irregular wavemaker and a fixed step a turn "
-                              "longer than T/8 is refused")
+        "right",
+            description="structured: how each rectangle is split. 'right' (the paper's): "
+                        "bottom-left to top-right; 'left': the other one; 'alternate': a "
+                        "checkerboard; 'crossed': four triangles about a centre node (needs 6 "
+                        "or more particles per triangle); 'switching': 'right' and 'left' take"
+                        " turns every switch_steps steps so their direction biases cancel. Use"
+                        " 'right' for kd ≤ 1 and 'switching' for kd ≥ 2 (see Resolution and "
+                        "accuracy)")
+    switch_steps: int | None = Field(None, ge=1, le=10_000_000,
+            description="with diagonal = 'switching': steps on one split before the other "
+                        "takes over (default 50). Keep a turn near T/16: much longer turns "
+                        "force the wave's harmonics, much shorter ones cost energy; with a "
+                        "regular or irregular wavemaker and a fixed step a turn longer than "
+                        "T/8 is refused")
     file: str | None = Field(None, min_length=1, description="mesh file for kind = 'file'")
     size: float | None = Field(None, gt=0, description="gmsh: target cell size, the "
                                "triangles' edge length (m)")
@@ -146,18 +134,25 @@ class Mesh(_Table):
 
 
 class Fluid(_Table):
-    rho_water: float = Field(1000.0, gt=0)
-    rho_air: float = Field(1.0, gt=0)
-    gravity: float = Field(9.81, ge=0)
+    rho_water: float = Field(1000.0, gt=0,
+            description="water density (kg/m³)")
+    rho_air: float = Field(1.0, gt=0,
+            description="air density (kg/m³); the air is simulated as a second fluid above the"
+                        " water")
+    gravity: float = Field(9.81, ge=0,
+            description="gravitational acceleration g (m/s²), acting in −y")
 
 
 class Initial(_Table):
     """Initial free surface η0(x) = depth + amplitude·cos(2π x / wavelength), fluid at rest."""
 
     depth: float = Field(gt=0, description="still-water depth d (m)")
-    surface: Literal["flat", "cosine"] = "flat"
+    surface: Literal["flat", "cosine"] = Field("flat",
+            description="initial free surface: 'flat' (still water at depth) or 'cosine' (η0 ="
+                        " d + a cos(kx), the standing-wave test)")
     amplitude: float = Field(0.0, ge=0, description="a in η0 = d + a cos(kx) (m)")
-    wavelength: float | None = Field(None, gt=0, description="2π/k (m); default: 2 × domain.length")
+    wavelength: float | None = Field(None, gt=0,
+            description="wavelength 2π/k of the initial cosine (m); default: 2 × domain.length")
 
     def wavenumber(self, length: float) -> float:
         wl = self.wavelength if self.wavelength is not None else 2.0 * length
@@ -179,89 +174,71 @@ class Particles(_Table):
                               "crowded or sparse particles are spread out again (positions "
                               "only; see wavetank.particles.shifting); 0: off (the paper)")
     shift_surface: Literal["free", "tangential", "water"] = Field(
-        "free", description="'free': the shift moves particles in any direction; "
-        "'tangential': at the free surface only along it (the free shift feeds deep-water "
-        "waves: kd = 2.5 grew 12% per wavelength; the tangential one lets the particles crowd "
-        "under the surface instead); 'water': free, with each vertex's crowding weighted by "
-        "its water fraction, so the air's crowding does not move the surface: it keeps single "
-        "waves (Table 2 at H/d = 0.35: 0.972 H at 8 s against 0.933 free) but grows wave "
-        "trains (regular_intermediate: 1.08 H one wavelength out, 1.24 H after 10); see "
-        "wavetank.particles.shifting")
-    shift_slow_time: float = Field(0.0, ge=0, description="a slow free shift over this time "
-                                   "(s) of the counts low-passed over a quarter of it. With "
-                                   "shift_surface = 'tangential' it is added to the fast "
-                                   "shift and undoes part of the crowding that one leaves; "
-                                   "with 'free' it replaces the fast shift (kd = 2.5: 1.00 H; "
-                                   "kd = 0.5: particles crowd under the surface, 1.15 H; "
-                                   "regular_intermediate at 40 cells per wavelength, kd = 1, "
-                                   "56 s: the far array "
-                                   "read 0.44–1.51 H wave by wave); "
-                                   "0: off")
-    shift_carry_velocity: bool = Field(False, description="carry the mesh's velocity field "
-                                       "along the shift: a shifted particle's velocity gains "
-                                       "ũ(x + δ) − ũ(x) (the Taylor correction SPH applies "
-                                       "to shifted particles), so the shift does not advect "
-                                       "the flow's momentum. Measured on kd = 2.5 "
-                                       "(validation/wave_trains.py --decay, tangential + "
-                                       "volume correction): the settled train decays 1.50% "
-                                       "per wavelength with it, 1.27% without; with the free "
-                                       "shift the train still grows (1.43–1.64 H five "
-                                       "wavelengths out), so it is off")
+        "free",
+            description="where the shift may move particles: 'free' (any direction, the "
+                        "default); 'tangential' (along the free surface only at the surface; "
+                        "use it with solver.volume_correction_time for deep water, kd ≥ 2); "
+                        "'water' (free, with each vertex's crowding weighted by its water "
+                        "fraction: better for single solitary waves, worse for wave trains)")
+    shift_slow_time: float = Field(0.0, ge=0,
+            description="a slow free shift over this time (s) of the counts low-passed over a "
+                        "quarter of it; with shift_surface = 'tangential' it is added to the "
+                        "fast shift, with 'free' it replaces it; 0: off")
+    shift_carry_velocity: bool = Field(False,
+            description="carry the mesh velocity along the shift: a shifted particle's "
+                        "velocity gains ũ(x + δ) − ũ(x), so shifting does not move momentum; "
+                        "off by default (it did not improve wave trains)")
 
 
 class Transfer(_Table):
     """Particle ↔ mesh transfer, chosen by name from the registry in ``wavetank.transfer``."""
 
     scheme: Literal["pic_flip", "pic_flip_adjoint", "xpic_adjoint"] = Field(
-        "xpic_adjoint", description="'pic_flip': the paper's (Eqs. 4–5, 10); "
-        "'pic_flip_adjoint': particle → mesh as the transpose of the interpolant; "
-        "'xpic_adjoint' (the default, it measures best: Table 1 loses 7.3% of its wave energy "
-        "in 4 periods against the paper scheme's 83%): the same with XPIC(2) as the PIC part")
-    pic_fraction: float = Field(0.02, ge=0.0, le=1.0, description="α in Eq. 10")
+        "xpic_adjoint",
+            description="particle ↔ mesh transfer: 'pic_flip' (the paper's Eqs. 4–5 and 10), "
+                        "'pic_flip_adjoint' (particle → mesh as the transpose of the "
+                        "interpolant, cannot create energy), 'xpic_adjoint' (the default: the "
+                        "adjoint transfer with XPIC(2) as its PIC part, the least dissipative;"
+                        " see The method)")
+    pic_fraction: float = Field(0.02, ge=0.0, le=1.0,
+            description="α in Eq. 10: the PIC share of the PIC/FLIP blend; more damps particle"
+                        " noise and the waves with it")
     weighting: Literal["unweighted", "mass"] = Field(
         "mass", description="pic_flip's P0 velocity fit: 'mass' (ρ-weighted: cell momentum / "
         "cell mass) or 'unweighted' (Eq. 5 as printed, for reproduction); the adjoint "
         "transfers are always mass weighted")
     vertex_weighting: Literal["area", "mass"] = Field(
-        "area", description="cell → vertex averaging of the interpolant (Fig. 1b): 'area' or "
-        "'mass' (ρ A weighted: a surface vertex takes the water's velocity, not the mean of "
-        "water and air). Measured on Table 1 (4 periods): with Eq. 5 it cuts the energy loss "
-        "from 90% to 46% (the paper reports 40%); with the mass fit it turns a 0.2% gain into "
-        "a 37% gain, so 'area' stays the default")
+        "area",
+            description="cell → vertex averaging of the interpolant (Fig. 1b): 'area' (the "
+                        "default) or 'mass' (ρA-weighted, so a surface vertex takes the "
+                        "water's velocity); 'mass' gains energy with the mass-weighted fit")
     vertex_averaging: Literal["area", "moments_inside"] = Field(
-        "area", description="the geometric weights of that averaging: 'area' (the paper's) or "
-        "'moments_inside' (at vertices whose cells are all water or all air, the area weights "
-        "corrected so that the cell centroids have no first moment and no cross moment; the "
-        "area weights next to the surface). On a structured mesh with every rectangle split "
-        "along one diagonal the area mean turns a wave's velocity by k² dx dy / 9, which grows "
-        "waves travelling one way and damps the other; 'moments_inside' removes that turn "
-        "inside the water. Measured (validation/direction_bias.py, kd = 2, 1.5×): it cuts a "
-        "wave packet's direction bias from 3.2% to 2.0% per wavelength, but not the sweep "
-        "flume's (7.8% per wavelength between the two splits, unchanged), and the 1.5× standing "
-        "wave then gains 0.1% per period (area: loses 0.46%); the same weights at the "
-        "surface vertices too removed the packet's bias and made the surface layer crowd and "
-        "the packet's energy grow 2.5 times in 10 periods, so they are not offered")
+        "area",
+            description="the geometric weights of that averaging: 'area' (the paper's) or "
+                        "'moments_inside' (inside one fluid, weights corrected so the cell "
+                        "centroids have no first or cross moment, which removes part of a "
+                        "one-diagonal mesh's direction bias); 'area' is the default because "
+                        "'moments_inside' makes a standing wave gain energy")
 
 
 class Solver(_Table):
     project_gradient: bool = Field(True, description="Eq. 12: L2-project (1/ρ)∇p onto P1")
     projection_weighting: Literal["volume", "mass"] = Field(
-        "mass", description="Eq. 12's inner product: 'volume' (as printed) or 'mass' (the default) "
-        "(ρ-weighted: ∫ ρ r·s = ∫ ∇p·s, so the water's correction is not mixed with the "
-        "air's at the surface; solved each step by Jacobi-CG, at most 28 iterations)")
+        "mass",
+            description="Eq. 12's inner product: 'volume' (as printed) or 'mass' (the default:"
+                        " ρ-weighted, so the water's correction is not mixed with the air's at"
+                        " the surface; solved by Jacobi-CG)")
     pressure_method: Literal["auto", "banded", "superlu"] = Field(
-        "auto", description="pressure factorisation: 'banded' (Cholesky after a reverse "
-        "Cuthill–McKee ordering: Table 2 3.3 ms, Table 1 1.7 ms per factor + solve), "
-        "'superlu' (sparse LU: 14.0 and 5.7 ms), or 'auto': banded where the mesh's band is "
-        "narrow (a flume; kd ≤ 7 n^(1/4) for n nodes), SuperLU otherwise")
-    refactor_every: int | None = Field(None, ge=1, description="pressure: renew the direct "
-                                       "factorisation every this many steps and solve the steps "
-                                       "between by CG preconditioned with it (1: a direct solve "
-                                       "every step). Default: 1 with the banded factorisation; "
-                                       "with SuperLU 20 in a closed tank with a fixed mesh "
-                                       "(Table 1: 6.4 → 4.1 ms per solve), 1 with a wavemaker "
-                                       "(Table 2 at t = 9 s: 12–29 CG iterations, many times "
-                                       "slower than the direct solve)")
+        "auto",
+            description="pressure factorisation: 'banded' (Cholesky after reverse "
+                        "Cuthill–McKee: fast on flumes, whose band is narrow), 'superlu' "
+                        "(sparse LU: any mesh), or 'auto' (banded where the band is narrow, "
+                        "SuperLU otherwise)")
+    refactor_every: int | None = Field(None, ge=1,
+            description="renew the direct pressure factorisation every this many steps and "
+                        "solve the steps between by CG preconditioned with it (1: a direct "
+                        "solve every step). Default: 1 with the banded factorisation; with "
+                        "SuperLU 20 in a closed tank with a fixed mesh, 1 with a wavemaker")
     volume_correction_time: float = Field(0.0, ge=0, description="τ (s): cells whose particles "
                                           "crowd (or thin) relative to their seeding expand (or "
                                           "contract) over τ through the pressure equation; "
@@ -271,7 +248,10 @@ class Solver(_Table):
 class Boundaries(_Table):
     """Left, right and bed are free-slip walls. The top is a wall or open (p = 0)."""
 
-    top: Literal["wall", "open"] = "wall"
+    top: Literal["wall", "open"] = Field("wall",
+            description="the top boundary: 'wall' (a closed tank: no flow through it) or "
+                        "'open' (p = 0; air may leave and is re-seeded); a wavemaker needs "
+                        "'open'")
     pressure_reference: list[float] | None = Field(
         None, min_length=2, max_length=2,
         description="[x, y] of the point whose nearest node has p = 0 when the top is a wall; "
@@ -293,7 +273,9 @@ class Wavemaker(_Table):
     ``csv`` (a user's ``file`` of t, X rows).
     """
 
-    kind: Literal["piston", "flap"] = "piston"
+    kind: Literal["piston", "flap"] = Field("piston",
+            description="paddle type: 'piston' (the whole left wall moves) or 'flap' (the wall"
+                        " turns about a hinge hinge_depth below the still water)")
     hinge_depth: float | None = Field(None, gt=0, description="flap: depth of the hinge below "
                                       "the still water (m); default: the water depth (hinged "
                                       "on the bed)")
@@ -307,9 +289,15 @@ class Wavemaker(_Table):
     zone_length: float | None = Field(None, gt=0, description="length (m) of the zone in front "
                                       "of the piston whose mesh moves with it (the rest stays "
                                       "put); its bed must be flat; default: the whole flume")
-    motion: Literal["solitary", "sinusoid", "regular", "irregular", "csv"]
+    motion: Literal["solitary", "sinusoid", "regular", "irregular", "csv"] = Field(
+            description="paddle motion: 'solitary' (Goring's method for one solitary wave), "
+                        "'sinusoid' (X = A sin 2πt/T), 'regular' (a wave of height H and "
+                        "period T by linear wavemaker theory), 'irregular' (a JONSWAP sea) or "
+                        "'csv' (a recorded stroke X(t) from file)")
     height: float | None = Field(None, gt=0, description="solitary or regular wave height H (m)")
-    theory: Literal["first_order", "grimshaw"] = "first_order"
+    theory: Literal["first_order", "grimshaw"] = Field("first_order",
+            description="solitary: the wave the paddle makes: 'first_order' or 'grimshaw' "
+                        "(third order, better for H/d ≳ 0.3)")
     amplitude: float | None = Field(None, gt=0, description="sinusoid stroke amplitude (m)")
     period: float | None = Field(None, gt=0, description="sinusoid or regular wave period (s)")
     ramp: float = Field(0.0, ge=0, description="sinusoid, regular or irregular ramp-up time (s)")
@@ -373,7 +361,9 @@ class Absorption(_Table):
     ``wavetank.build.default_damping_strength``). Make the zone a wavelength or longer."""
 
     length: float = Field(0.0, ge=0, description="damping zone length at the far wall (m); 0: off")
-    strength: float | None = Field(None, gt=0, description="σ_max (1/s)")
+    strength: float | None = Field(None, gt=0,
+            description="σ_max (1/s), the damping rate at the far wall; default 2.5 ω with a "
+                        "regular or irregular wavemaker, else 10 √(g d) / length")
 
 
 class Bed(_Table):
@@ -393,7 +383,9 @@ class Bed(_Table):
     moving zone (``wavemaker.zone_length``) must lie over a flat stretch of bed.
     """
 
-    points: list[list[float]] | None = Field(None, description="[[x, z], ...] (m)")
+    points: list[list[float]] | None = Field(None,
+            description="[[x, z], ...] the bed as a polyline from x = 0 to domain.length (m), "
+                        "x strictly increasing")
     file: str | None = Field(None, min_length=1, description="CSV of x, z rows (m)")
     _xz = PrivateAttr(default=None)
 
@@ -478,10 +470,16 @@ class Reseed(_Table):
     """Keep every cell between ``min_per_cell`` and ``max_per_cell`` particles by adding or
     removing *air* particles (water is never created or destroyed; every change is counted)."""
 
-    enabled: bool = True
-    min_per_cell: int = Field(4, ge=0)
-    max_per_cell: int = Field(200, ge=1)
-    seed: int = 12345
+    enabled: bool = Field(True,
+            description="re-seed air particles in top cells that run short (an open top loses "
+                        "air through it)")
+    min_per_cell: int = Field(4, ge=0,
+            description="a top cell with fewer particles than this gets new air particles")
+    max_per_cell: int = Field(200, ge=1,
+            description="a top cell with more particles than this loses air particles")
+    seed: int = Field(12345,
+            description="seed of the random generator that places re-seeded particles (runs "
+                        "are reproducible)")
 
     @model_validator(mode="after")
     def _order(self) -> "Reseed":
@@ -499,10 +497,16 @@ class Time(_Table):
     ``dt`` is then the first step. ``step = "fixed"`` keeps Δt = ``dt`` throughout (the paper's
     cases)."""
 
-    step: Literal["adaptive", "fixed"] = "adaptive"
+    step: Literal["adaptive", "fixed"] = Field("adaptive",
+            description="'adaptive' (Δt from the particle Courant number and the free-surface "
+                        "bound, landing on every output time) or 'fixed' (time.dt throughout; "
+                        "the paper's cases)")
     dt: float | None = Field(None, gt=0, le=10.0, description="fixed Δt, or the first adaptive Δt (s)")
-    end: float = Field(gt=0)
-    start: float = Field(0.0, ge=0)
+    end: float = Field(gt=0,
+            description="simulated time at which the run stops (s)")
+    start: float = Field(0.0, ge=0,
+            description="simulated time at which the run starts (s); the outputs' clock starts"
+                        " here")
     cfl: float = Field(0.5, gt=0, le=2.0, description="target particle Courant number |u|Δt/h")
     gravity_cfl: float | None = Field(None, gt=0, le=2.0,
                                       description="Δt ≤ gravity_cfl · √(h_min / g): stable "
@@ -534,10 +538,9 @@ class Guard(_Table):
                                     "run; default 10 √(g · domain.height)")
     max_energy_growth: float = Field(2.0, gt=1.0, description="closed tank (no wavemaker): stop "
                                      "when the water's energy exceeds this × its initial energy")
-    max_water_lost: float = Field(0.01, gt=0, le=1.0, description="open top: stop the run "
-                                  "when this fraction of the water's particles has left "
-                                  "through it (a wave-train run whose surface blew up lost 74% "
-                                  "of its water in 5 s with no other check firing)")
+    max_water_lost: float = Field(0.01, gt=0, le=1.0,
+            description="open top: stop the run when this fraction of the water's particles "
+                        "has left through it (a blown-up surface)")
 
 
 class Checkpoint(_Table):
@@ -554,7 +557,9 @@ class Checkpoint(_Table):
 class Gauges(_Table):
     """Free-surface gauges: η measured from the particles in a strip around each x."""
 
-    x: list[float] = Field(default_factory=list)
+    x: list[float] = Field(default_factory=list,
+            description="x positions (m) of the free-surface gauges; each writes a column "
+                        "eta_x<x> of gauges.csv")
     width: float | None = Field(None, gt=0, description="half-width of the gauge's hat kernel (m); "
                                 "default 4 Δx_p")
     method: Literal["fraction", "count"] = Field(
@@ -594,7 +599,9 @@ class Probes(_Table):
     """Point probes (pressure, velocity) at ``points`` [[x, y], ...], the force on the far
     wall and a run-up gauge on a beach, written to probes.csv at every output interval."""
 
-    points: list[list[float]] = Field(default_factory=list)
+    points: list[list[float]] = Field(default_factory=list,
+            description="[[x, y], ...] points (m) where the pressure and the velocity are "
+                        "written to probes.csv")
     wall_force: bool = Field(False, description="∫ p dy on the far wall (N per m width)")
     runup: bool = Field(False, description="run-up gauge on the beach: the shoreline's x and "
                         "its height above still water (needs a [bed] that rises above "
@@ -610,13 +617,17 @@ class Output(_Table):
                                        description="times (s) of free-surface profiles η(x)")
     profile_spacing: float | None = Field(None, gt=0, description="profile sampling (m); "
                                           "default: 2 Δx_p")
-    plots: bool = True
-    progress: bool = True
+    plots: bool = Field(True,
+            description="write gauges.png and energy.png at the end (and "
+                        "height_along_flume.png, spectrum.png for wave trains)")
+    progress: bool = Field(True,
+            description="show a progress bar on the terminal (--no-progress turns it off)")
 
 
 class Run(_Table):
     threads: int | None = Field(None, ge=1, description="numba threads; default: all cores")
-    name: str = "run"
+    name: str = Field("run",
+            description="the run's name: its default output folder is runs/<name>")
 
 
 class Case(_Table):
