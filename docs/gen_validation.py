@@ -1,0 +1,138 @@
+"""Write the validation pages' tables (docs/validation/tables/*.md) from the stored reference
+JSON in validation/results/. The pages include them (pymdownx.snippets).
+
+    python docs/gen_validation.py           # rewrite the tables
+    python docs/gen_validation.py --check   # exit 1 if a table is stale
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+RES = ROOT / "validation" / "results"
+OUT = ROOT / "docs" / "validation" / "tables"
+
+
+def _f(v, fmt="{:.4g}"):
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        return fmt.format(v)
+    return str(v)
+
+
+def _table(head, rows) -> str:
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out += ["| " + " | ".join(_f(c) for c in r) + " |" for r in rows]
+    return "\n".join(out) + "\n"
+
+
+def standing_wave() -> str:
+    d = json.loads((RES / "standing_wave.json").read_text())
+    rows = []
+    for name, r in d["results"].items():
+        rows.append([f"`{name}`", r["energy_loss_after_4_periods"], r["period_measured"],
+                     r["period_theory"], r["amplitude_ratio_after_4_periods"],
+                     r["volume_drift"], r["steps"], r["wall_seconds"]])
+    p = d["paper"]
+    rows.append(["the paper (PIC/FLIP)", p["energy_loss_after_4_periods"], None, None, None,
+                 None, None, p["run_minutes_one_core"] * 60.0])
+    rows.append(["the paper's SPH reference", p["sph_energy_loss_after_4_periods"], None, None,
+                 None, None, None, None])
+    return _table(["variant", "energy loss, 4 periods", "period (s)", "period, linear theory (s)",
+                   "amplitude ratio, 4 periods", "volume drift", "steps", "wall s"], rows)
+
+
+def solitary_flat() -> str:
+    d = json.loads((RES / "solitary_flat.json").read_text())
+    rows = []
+    for name, r in d.items():
+        if name.startswith("_"):
+            continue
+        der = r.get("derived", {})
+        rows.append([f"`{name}`", r["target_height"], r["crest_height_t8_over_target"],
+                     der.get("celerity_error"), der.get("crest_position_error_over_distance"),
+                     der.get("height_12m_over_3m"), r.get("gauge_method", "count"),
+                     r["steps"], r["wall_seconds"]])
+    return _table(["variant", "H (m)", "crest at t = 8 s / H", "celerity error",
+                   "crest position error / distance", "H(12 m) / H(3 m)", "gauge", "steps",
+                   "wall s"], rows)
+
+
+def solitary_bar() -> str:
+    d = json.loads((RES / "solitary_bar.json").read_text())
+    s, b = d["summary"], d["breaking"]
+    rows = [[f"x = {k[1:]} m", v, s["crest_time_at_gauges"][k]]
+            for k, v in s["height_at_gauges"].items()]
+    t1 = _table(["gauge", "crest height / H", "crest time (s)"], rows)
+    keys = ["breaking_time", "breaking_position", "breaking_depth", "kinematic_breaking_time",
+            "kinematic_breaking_position", "slope_parameter_S0", "breaker_type_predicted",
+            "breaker_type_observed", "breaking_index_observed", "breaking_index_grilli_fit"]
+    t2 = _table(["figure", "run", "replayed on saved frames"],
+                [[f"`{k}`", b.get(k), d["breaking_replayed"].get(k)] for k in keys])
+    t3 = _table(["figure", "value"], [
+        ["celerity measured (m/s)", s["celerity_measured"]],
+        ["celerity theory (m/s)", s["celerity_theory"]],
+        ["water particles lost by the end", d["water_lost"]["lost_by_end"]],
+        ["surface volume drift before breaking", d["max_abs_surface_volume_drift_before_breaking"]],
+        ["cells / particles", f"{s['cells']} / {s['particles']}"],
+        ["steps, wall s (1 thread)", f"{s['steps']}, {s['wall_seconds']:.0f}"]])
+    return t1 + "\n" + t2 + "\n" + t3
+
+
+def runup() -> str:
+    d = json.loads((RES / "runup_reduced.json").read_text())
+    keys = ["target_height", "height_at_toe_over_target", "runup_max_over_depth",
+            "synolakis_target", "synolakis_toe", "runup_over_synolakis_target",
+            "runup_over_synolakis_toe", "runup_at_rest", "runup_above_rest_over_synolakis_toe",
+            "breaking_limit_height_over_depth", "cells", "particles", "steps", "wall_seconds"]
+    return _table(["figure", "value"], [[f"`{k}`", d.get(k)] for k in keys])
+
+
+WT_KEYS = ["kd", "wavelength", "target_height", "generated_height_over_target",
+           "generated_first_harmonic_over_target", "height_far_over_near_settled",
+           "incident_far_over_near", "incident_first_harmonic_far_over_near",
+           "reflection_coefficient", "reflection_coefficient_first_harmonic_at_array",
+           "reflection_coefficient_peak_band", "reflection_noise_floor_peak_band",
+           "max_abs_surface_volume_drift", "cells", "particles", "steps", "wall_seconds"]
+
+
+def wave_trains() -> str:
+    d = json.loads((RES / "wave_trains.json").read_text())
+    names = ["regular_intermediate", "regular_deep_refine1.5_switching", "irregular_jonswap"]
+    head = ["figure"] + [f"`{n}`" for n in names]
+    rows = [[f"`{k}`"] + [d[n].get(k) for n in names] for k in WT_KEYS]
+    rows.append(["linear theory: `incident_far_over_near`"]
+                + [(d[n].get("linear_theory") or {}).get("incident_far_over_near") for n in names])
+    return _table(head, rows)
+
+
+PAGES = {"standing_wave": standing_wave, "solitary_flat": solitary_flat,
+         "solitary_bar": solitary_bar, "runup": runup, "wave_trains": wave_trains}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true")
+    args = ap.parse_args(argv)
+    stale = []
+    for name, fn in PAGES.items():
+        text = "<!-- generated by docs/gen_validation.py from validation/results; do not edit -->\n" + fn()
+        path = OUT / f"{name}.md"
+        if args.check:
+            if not path.exists() or path.read_text(encoding="utf-8") != text:
+                stale.append(str(path))
+        else:
+            OUT.mkdir(parents=True, exist_ok=True)
+            path.write_text(text, encoding="utf-8")
+    if stale:
+        print("stale: " + ", ".join(stale) + "; run python docs/gen_validation.py", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
