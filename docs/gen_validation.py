@@ -102,7 +102,7 @@ WT_KEYS = ["kd", "wavelength", "target_height", "generated_height_over_target",
 
 def wave_trains() -> str:
     d = json.loads((RES / "wave_trains.json").read_text())
-    names = ["regular_intermediate", "regular_deep_refine1.5_switching", "irregular_jonswap"]
+    names = ["regular_intermediate", "regular_deep", "irregular_jonswap"]
     head = ["figure"] + [f"`{n}`" for n in names]
     rows = [[f"`{k}`"] + [d[n].get(k) for n in names] for k in WT_KEYS]
     rows.append(["linear theory: `incident_far_over_near`"]

@@ -77,3 +77,14 @@ def test_api_script(tmp_path):
     run = mod["main"](QUIET + FLUME[:-1] + ["time.end=0.4"], out=str(tmp_path / "api"))
     assert run.summary["status"] == "completed"
     assert run.gauges.index[-1] == pytest.approx(0.4)
+
+
+def test_your_flume_template(tmp_path):
+    """The template loads as written, and a coarse short run of it keeps its water: the bed,
+    the moving zone and the absorption together lose no water particle."""
+    case, s, run = _run("your_flume.toml", ["mesh.size=0.15", "mesh.size_surface=0.06",
+                                            "particles.spacing=0.02", "time.dt=0.004",
+                                            "time.end=0.8"], tmp_path)
+    assert case.bed is not None and case.absorption.length == 5.0
+    assert s["particles_water"] == s["particles_water_initial"]
+    assert len(run.gauges.columns) == 7

@@ -19,7 +19,7 @@ step instead of the paper's Δt = 0.001 s; the case's 0.001 s is then the first 
 ``xpic_water_adaptive`` and ``xpic_grimshaw_water_adaptive`` (and the shift's crowding weighted
 by the water fraction, ``particles.shift_surface = "water"``).
 Crest heights, positions and times are sech² fits to each pulse's upper half (the largest
-samples are in ``*_peak_sample``; runs recorded before stop 13 have the largest samples only).
+samples are in ``*_peak_sample``).
 Expected: about 5 min per run on two cores.
 
     python validation/solitary_flat.py                               # all variants
