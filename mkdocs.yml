@@ -12,6 +12,7 @@ hooks:
   - docs/hooks.py
 exclude_docs: |
   *.py
+  validation/tables/
 markdown_extensions:
   - tables
   - admonition
@@ -19,7 +20,7 @@ markdown_extensions:
       permalink: true
   - pymdownx.superfences
   - pymdownx.snippets:
-      base_path: [docs]
+      base_path: [docs, "."]
       check_paths: true
 nav:
   - Home: index.md
@@ -51,5 +52,6 @@ nav:
       - development/wave-trains.md
       - development/transfers.md
       - development/defaults-measured.md
+      - development/case-history.md
       - development/benchmarks.md
       # - development/architecture.md   (added by the runloop branch; uncomment when merged)

@@ -49,3 +49,11 @@ def test_every_nav_page_exists():
     assert len(pages) > 20
     missing = [p for p in pages if not (ROOT / "docs" / p).is_file()]
     assert missing == []
+
+
+def test_validation_tables_are_current():
+    spec = importlib.util.spec_from_file_location("gen_validation",
+                                                  ROOT / "docs" / "gen_validation.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main(["--check"]) == 0, "run: python docs/gen_validation.py"
