@@ -51,6 +51,8 @@ nav:
       - development/index.md
       - development/wave-trains.md
       - development/transfers.md
+      - development/time-step.md
+      - development/particle-shifting.md
       - development/defaults-measured.md
       - development/case-history.md
       - development/benchmarks.md

@@ -12,34 +12,20 @@ The rule (``new_dt``), for cells of size h_c = √(2 A_c) (the edge of a right-t
    k = π/h and, in deep water, ω² = g k (ρ_w − ρ_a)/(ρ_w + ρ_a) ≤ g π / h. The density jump only
    lowers ω (by (ρ_w − ρ_a)/(ρ_w + ρ_a) = 0.998 at 1000:1), so the bound is
    Δt ≤ 2 √(h/(π g)) = 1.13 √(h/g) for stability; ``gravity_cfl`` multiplies √(h_min/g).
-   **Accuracy needs far less.** Measured on the standing wave (mass-weighted fit, α = 0.02, water
-   energy after 6 s, h = √(2A)): on 40 × 20 cells with Δx_p = 0.05 m, gravity_cfl 0.022 keeps
-   1.04 E0, 0.035 keeps 0.83 and 0.044 keeps 0.73; on 80 × 40 cells with Δx_p = 0.02 m (Table 1),
-   0.016 keeps 1.06, 0.031 keeps 1.03, 0.063 keeps 0.92. The loss grows with the particles per
-   cell (80 × 40 cells with Δx_p = 0.05 m keeps 1.00 at 0.063). Without particle shifting the
-   default is 0.025, where the step stops costing energy on these meshes; with the (free)
-   shift it is 0.063 (``default_gravity_cfl``). **Most of that loss is
-   particle crowding**, not the wave: the particles drift into layers faster at larger steps,
-   and each carries a fixed mass in the energy. With ``particles.shift_time = 0.1`` s, Table 1
-   as printed (Eq. 5, α = 0.02) at gravity_cfl 0.063 (Δt = 0.01 s, 1500 steps) loses 20.9% of
-   the particles' energy in 4 periods, against 97.0% without shifting and 89.9% at the fixed
-   Δt = 0.001 s (the gauge's 4th-crest ratio: 0.86, 0.58 and 0.47). With the default
-   transfer (adjoint XPIC, ρ-weighted Eq. 12, shifting) the same adaptive run loses 1.0% in
-   4 periods (7.3% at the fixed Δt, where α/Δt is 10 times larger), its period is 3.7606 s
-   against 3.7611 s at the fixed Δt, and over 50 periods (18 696 steps) it keeps 0.88 of its
-   wave energy with a flat velocity scatter (``validation/stability.py``).
+   Accuracy needs a smaller step than stability: 0.025 without particle shifting (where the
+   step stops costing energy) and 0.063 with the free shift, which undoes the crowding that
+   larger steps cause (``default_gravity_cfl``; measurements: docs/development/time-step.md).
 3. **Smoothness.** Δt grows at most by ``max_growth`` per step (it may fall at once) and never
    exceeds ``dt_max``. The growth is from the rule's own last value: a step that ``land``
-   shortened does not restart it (it did until stop 12, which held Δt below about 0.008 s
-   whenever outputs were 0.02 s apart).
+   shortened does not restart it, or Δt would never exceed what ``max_growth`` reaches between
+   two outputs.
 
 ``land`` then shortens the step so it ends exactly on the next output time, splitting the last
 stretch in two equal steps rather than leaving a sliver.
 
 **The PIC fraction α keeps its per-step meaning** when Δt changes: each transfer blends α of PIC
-into the FLIP update, so the PIC damping rate is α/Δt. Measured on the standing wave: the FLIP
-noise is generated per transfer, not per second (α = 0.02 at Δt = 0.005 s is stable, the same
-rate α = 0.004 at Δt = 0.001 s grew the energy 445-fold), so α is held per step.
+into the FLIP update, so the PIC damping rate is α/Δt. The FLIP noise is generated per
+transfer, not per second, so α is held per step (docs/development/time-step.md).
 """
 from __future__ import annotations
 
@@ -93,14 +79,9 @@ def default_gravity_cfl(case) -> float:
     Why two values: without shifting the loss at larger steps is particle crowding (item 2 of
     the module docstring), and 0.025 is where it stops. With shifting the crowding is undone and
     a larger step loses *less*: each step's transfer and projection smooth the particles' velocity
-    a little, so fewer steps smooth it less. Measured with the default transfer (adjoint XPIC,
-    ρ-weighted Eq. 12, τ = 0.1 s): Table 1 loses 1.0% of its energy in 4 periods at 0.063
-    (Δt = 0.01 s) against 7.3% at the fixed Δt = 0.001 s; Table 2 (H/d = 0.2, third-order
-    paddle) keeps 0.985 of its height from x = 3 m to 12 m at 0.063 (Δt ≈ 3.4 ms), 0.990 at 0.1
-    (5 ms) and 0.973 at Δt = 0.001 s, with the celerity 0.4% under the exact one at all three.
-    The tangential shift goes the other way: at 0.063 the same wave keeps 0.920 (0.977 at
-    Δt = 0.001 s), and at H/d = 0.35 the surface volume drifts −1.16% in 10 s (−0.76%); the
-    crowding it leaves in the surface band grows with the step, so it keeps 0.025."""
+    a little, so fewer steps smooth it less. The tangential shift goes the other way: the
+    crowding it leaves in the surface band grows with the step, so it keeps 0.025
+    (measurements: docs/development/time-step.md)."""
     tm = case.time
     if tm.gravity_cfl is not None:
         return float(tm.gravity_cfl)

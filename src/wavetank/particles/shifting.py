@@ -3,11 +3,8 @@ evenly spread.
 
 Why. The velocity interpolant (P0 cell values, vertex averages, sub-triangles) is not
 divergence free inside a cell. In an oscillating flow the particles therefore drift into layers
-at the mesh scale: the drift is rectified, so it grows over the run. On the reduced standing wave
-(40 × 20 cells, Δx_p = 0.05 m, Δt = 0.005 s, 4 periods) the water particles' count in
-0.25 m bands alternates by ±4 to ±10% near the surface, and the water's volume as the mesh sees
-it falls 0.9% (at Δt = 0.01 s: 2.3%). Each particle carries a fixed mass in the energy, so the
-crowding reads as lost potential energy.
+at the mesh scale: the drift is rectified, so it grows over the run. Each particle carries a
+fixed mass in the energy, so the crowding reads as lost potential energy.
 
 What. Every step, the particles' density is measured on the vertices with P1 hat weights,
 n_v = Σ_p λ_v(x_p), against the seeded density m_v = (Σ_{c∋v} A_c / 3) / A_p. A Poisson problem
@@ -24,60 +21,24 @@ is pushed through a wall. Air and water are counted together: the free surface m
 where the water itself is crowded or sparse.
 
 At the free surface. ``surface="free"`` (the default) shifts in any direction, so it moves
-the surface too: its displacement follows the crowding the wave's own flow makes, a step
-behind it, and so it works on the wave. Deep-water waves (kd = 2.5, 40 cells per wavelength,
-a 4-wavelength flume, 14 s) grow: 1.12 and 1.25 H at 1 and 2 wavelengths (τ = 0.5 s: 1.09 and
-1.15; τ = 2 s: 1.06 and 1.07; no shifting: 1.04 and 1.02). ``surface="tangential"`` removes
-δ's component along n = ∇φ/|∇φ| (φ the water fraction, P0 from the cell densities, averaged
-to the vertices, its P1 gradient) in every cell where that φ changes by more than 2% across
-the cell (|∇φ| √(2A) > 0.02: the cells the surface crosses and their neighbours) and at every
-vertex of such a cell (the vertex normal: the area-weighted mean of its cells'), as Lind et
-al. (2012) do in SPH: the same flume reads 1.02 and 0.995 H. Its price: the particles in that
-band are no longer spread across the surface and crowd there (Table 1: Σ m g y reads 4.2% of
-E0 of crowding after 4 periods, against 0.01% free; the wave energy the mesh sees loses 7.28%,
-against 7.34%; a still 0.5 m tank whose surface cuts a row of cells loses 3.0% of its surface
-volume in 10 s, against 1.8% free). ``slow_time`` adds a slow free shift of the counts
-low-passed over slow_time / 4 (critically damped), which halves that crowding (τ_s = 4 s) and
-keeps the deep waves within 1% per wavelength (1.014, 1.022 H).
-
-Two more settings, measured in ``validation/wave_trains.py --sweep`` (piston, H/d ≤ 0.1, 40
-cells per wavelength, 4 particles per wave height, Δt = T/800; first harmonic / incident
-height from the array, one wavelength out, over the target; the defaults read 1.118 / 1.123
-at kd = 2.5 and 0.962 / 0.979 at kd = 0.5):
-
-* ``surface="water"`` weights each vertex's crowding n_v − m_v by its water fraction φ_v (the
-  cells' φ averaged to the vertices), so the air's crowding above the surface does not move
-  it: kd = 2.5 1.049 / 1.061 (1.098 H at two wavelengths), kd = 0.5 1.002 / 0.995 (K_r 0.09).
-  Weighting by φ_v⁴ instead grew kd = 2.5 more (1.062 / 1.070), so it is not simply the shift's
-  normal part at the surface that feeds the wave. On ``cases/regular_intermediate.toml`` (kd = 1,
-  40 s) the wave grows along the flume: zero-crossing heights 1.08 H one wavelength out and
-  1.24 H after ten (free: 1.004 and 0.976). On a single wave it helps: Table 2 at H/d = 0.35
-  with the third-order paddle and the default step keeps 0.972 H at t = 8 s (free: 0.933),
-  with the surface volume within 0.16% and the celerity 0.31% under the exact one. So it is an
-  option for solitary waves, not the default.
-* ``surface="free"`` with ``slow_time`` > 0 leaves out the fast shift: only the slow one acts,
-  on the low-passed counts. kd = 2.5: 1.004 / 1.014 (1.015 at two wavelengths); kd = 1: 1.007
-  / 1.020; kd = 2: 1.042 / 1.057 (flap 1.079 / 1.083); kd = 3: 1.080 / 1.083; but at kd = 0.5 (T = 3 s, not much slower than the filter)
-  the particles crowd under the surface (1.9 times the seeded density 0.05 m under it) and the
-  count-based gauges read 1.05 / 1.15 with spikes of 2.4 H. The water-fraction gauges (the
-  default since) do not read crowding: with 6 particles per wave height kd = 0.5 reads 0.873 /
-  0.947 (K_r 0.22) and kd = 2 1.013 / 1.019. The tangential shift at 6 per wave height: kd = 1,
-  2, 2.5, 3 read 1.009 / 0.988, 1.003 / 0.999, 1.022 / 1.015, 1.016 / 1.018, but kd = 0.5 0.848
-  / 0.912; the default free shift (4 per wave height) 0.971 / 0.971 at kd = 0.5 and 1.12–1.16
-  from kd = 2 to 3 (``wave_trains_sweep.json``, ``*_fraction``). The tangential shift's price
-  shows there as lost volume (kd = 0.5: mean level −31 mm, surface volume −7.9%); with
-  ``solver.volume_correction_time = 1`` holding it (−1.3%) and 6 per wave height the incident
-  height reads 0.982, 0.990, 1.023, 1.019, 1.008 at kd = 0.5, 1, 2, 2.5, 3 (first harmonic
-  0.950 at kd = 0.5, 1.005–1.020 above).
+the surface too, a step behind the wave's own crowding, and so it works on the wave: it feeds
+deep-water waves. ``surface="tangential"`` removes δ's component along n = ∇φ/|∇φ| (φ the
+water fraction, P0 from the cell densities, averaged to the vertices, its P1 gradient) in
+every cell where that φ changes by more than 2% across the cell (|∇φ| √(2A) > 0.02: the cells
+the surface crosses and their neighbours) and at every vertex of such a cell (the vertex
+normal: the area-weighted mean of its cells'), as Lind et al. (2012) do in SPH. Its price: the
+particles in that band are no longer spread across the surface and crowd there (hold the
+volume with ``solver.volume_correction_time``). ``slow_time`` adds a slow free shift of the
+counts low-passed over slow_time / 4 (critically damped). ``surface="water"`` weights each
+vertex's crowding n_v − m_v by its water fraction φ_v, so the air's crowding above the surface
+does not move it (an option for single solitary waves). ``surface="free"`` with ``slow_time``
+> 0 leaves out the fast shift: only the slow one acts, on the low-passed counts.
 
 ``particles.shift_carry_velocity`` adds to each shifted particle's velocity the change of the
 end-of-step interpolant across its shift, ũ(x + δ) − ũ(x) (SPH's Taylor correction of
-shifted particles, Xu et al. 2009). It is not what feeds the deep waves: with the free shift
-the kd = 2.5 train still grows (1.10–1.24 H one wavelength out, 1.43–1.64 H five out, wave
-by wave until the run was stopped at 16.5 s, in the sweep's flume lengthened,
-``wave_trains.py --decay``), and with the tangential shift and the volume
-correction the settled train decays 1.50% per wavelength with it against 1.27% without. So it
-is off by default.
+shifted particles, Xu et al. 2009); off by default.
+
+The measurements behind these choices: docs/development/particle-shifting.md.
 
 The matrix is the pressure matrix with ρ = 1 and Δt = 1: it is factorised once, and again
 after each move of the mesh (piston). In the model the counts are taken at the start of the step

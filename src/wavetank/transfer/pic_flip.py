@@ -48,10 +48,8 @@ class PicFlip:
 
     ``weighting = "unweighted"`` is Eq. 5 as printed: the cell velocity is the plain mean of its
     particles' velocities. ``"mass"`` weights each particle by its density (momentum / mass).
-    Measured on the standing wave (40 × 20 cells, 80 000 particles, Δt = 0.005 s, α = 0.02):
-    the unweighted mean loses 70% of the water's energy in two periods, the mass-weighted one
-    keeps it within 3%, because at the 1000:1 interface the unweighted mean drags the water's
-    surface layer towards the opposite-moving air.
+    At the 1000:1 interface the unweighted mean drags the water's surface layer towards the
+    opposite-moving air, which the mass weighting avoids (docs/development/transfers.md).
     """
 
     name = "pic_flip"
