@@ -13,6 +13,7 @@ hooks:
 exclude_docs: |
   *.py
   validation/tables/
+  development/tables/
 markdown_extensions:
   - tables
   - admonition
@@ -57,3 +58,12 @@ nav:
       - development/case-history.md
       - development/benchmarks.md
       # - development/architecture.md   (added by the runloop branch; uncomment when merged)
+validation:
+  nav:
+    omitted_files: warn
+    not_found: warn
+  links:
+    not_found: warn
+    anchors: warn
+    absolute_links: warn
+    unrecognized_links: warn

@@ -19,17 +19,16 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from research.dissipation import VARIANTS  # noqa: E402
-from wavetank import load_case  # noqa: E402
-from wavetank.build import build_model  # noqa: E402
-from wavetank.jit import get_threads  # noqa: E402
-from wavetank.output.files import atomic_write_json  # noqa: E402
+from research.dissipation import VARIANTS
+from wavetank import load_case
+from wavetank.build import build_model
+from wavetank.jit import get_threads
+from wavetank.output.files import atomic_write_json
 
 COMPARED = ["paper", "paper_shift", "adjoint_shift", "xpic_shift"]
 

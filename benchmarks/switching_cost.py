@@ -15,15 +15,14 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from wavetank import load_case  # noqa: E402
-from wavetank.build import build_model  # noqa: E402
-from benchmarks.step_cost import run_settings, store_entry, time_steps  # noqa: E402
+from wavetank import load_case
+from wavetank.build import build_model
+from benchmarks.step_cost import run_settings, store_entry, time_steps
 
 VARIANTS = {"right": ["mesh.diagonal=right"], "switching": ["mesh.diagonal=switching"]}
 

@@ -1,5 +1,7 @@
 """Write the validation pages' tables (docs/validation/tables/*.md) from the stored reference
-JSON in validation/results/. The pages include them (pymdownx.snippets).
+JSON in validation/results/, and the development notes' tables of every method-study run
+(docs/development/tables/*.md) from research/results/. The pages include them
+(pymdownx.snippets).
 
     python docs/gen_validation.py           # rewrite the tables
     python docs/gen_validation.py --check   # exit 1 if a table is stale
@@ -14,6 +16,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 RES = ROOT / "validation" / "results"
 OUT = ROOT / "docs" / "validation" / "tables"
+RRES = ROOT / "research" / "results"
+DEV = ROOT / "docs" / "development" / "tables"
 
 
 def _f(v, fmt="{:.4g}"):
@@ -110,6 +114,97 @@ def wave_trains() -> str:
     return _table(head, rows)
 
 
+def _ov(r) -> str:
+    ov = r.get("overrides") or []
+    return "<br>".join(f"`{o}`" for o in ov) if ov else ""
+
+
+def sweep() -> str:
+    d = json.loads((RRES / "wave_trains_sweep.json").read_text())
+    rows = []
+    for name, r in d.items():
+        if name.startswith("_") or not isinstance(r, dict):
+            continue
+        rows.append([f"`{name}`", r.get("kd"), r.get("paddle"), r.get("refine"),
+                     r.get("particles_per_height"),
+                     r.get("first_harmonic_over_target_1_wavelength"),
+                     r.get("height_over_target_1_wavelength"),
+                     r.get("height_over_target_2_wavelengths"),
+                     r.get("incident_height_over_target"),
+                     r.get("incident_first_harmonic_over_target"),
+                     r.get("reflection_coefficient"),
+                     r.get("reflection_coefficient_first_harmonic"),
+                     r.get("surface_volume_drift"), r.get("wall_seconds"), _ov(r)])
+    return _table(["run", "kd", "paddle", "refine", "particles per H", "first harmonic / H (1 λ)",
+                   "height / H (1 λ)", "height / H (2 λ)", "incident / H", "incident first harmonic / H",
+                   "K_r (band)", "K_r (frequency)", "surface volume drift", "wall s",
+                   "overrides"], rows)
+
+
+def decay() -> str:
+    d = json.loads((RRES / "wave_trains_decay.json").read_text())
+    rows = []
+    for name, r in d.items():
+        if name.startswith("_") or not isinstance(r, dict):
+            continue
+        rows.append([f"`{name}`", r.get("kd"), r.get("wavelengths"), r.get("incident_far_over_near"),
+                     r.get("incident_decay_per_wavelength"), r.get("height_far_over_near_settled"),
+                     r.get("first_harmonic_far_over_near_settled"),
+                     r.get("incident_first_harmonic_far_over_near"),
+                     r.get("reflection_coefficient"),
+                     r.get("reflection_coefficient_first_harmonic_at_array"),
+                     r.get("wall_seconds"), _ov(r)])
+    return _table(["run", "kd", "wavelengths", "incident far / near", "incident decay per λ",
+                   "settled far / near", "first harmonic far / near", "incident first harmonic far / near",
+                   "K_r", "K_r (frequency)", "wall s", "overrides"], rows)
+
+
+def direction_bias() -> str:
+    d = json.loads((RRES / "direction_bias.json").read_text())
+    rows = []
+    for name, r in d.items():
+        if name.startswith("_") or not isinstance(r, dict) or "amplitude_rate_per_wavelength" not in r:
+            continue
+        rows.append([f"`{name}`", r.get("kd"), r.get("direction"), r.get("refine"),
+                     r.get("amplitude_rate_per_wavelength"), r.get("energy_ratio"),
+                     r.get("travel_m"), r.get("travel_expected_m"), r.get("reached_wall"),
+                     r.get("wall_seconds"), _ov(r)])
+    return _table(["run", "kd", "direction", "refine", "amplitude change per λ travelled",
+                   "energy ratio", "travel (m)", "travel, c_g (m)", "reached a wall", "wall s",
+                   "overrides"], rows)
+
+
+def shift_dissipation() -> str:
+    d = json.loads((RRES / "shift_dissipation.json").read_text())
+    rows = []
+    for name, r in d.items():
+        if name.startswith("_") or not isinstance(r, dict):
+            continue
+        rows.append([f"`{name}`", r.get("a1_ratio_per_period"), r.get("decay_rate_per_period_fit"),
+                     r.get("wave_energy_after_10_periods"), r.get("period_fit_over_theory"),
+                     r.get("steps"), r.get("wall_seconds"), _ov(r)])
+    return _table(["run", "fundamental kept per period", "decay rate per period (fit)",
+                   "wave energy after 10 periods", "period / linear theory", "steps", "wall s",
+                   "overrides"], rows)
+
+
+VAR_KEYS = ["generated_height_over_target", "generated_first_harmonic_over_target",
+            "height_far_over_near", "height_far_over_near_settled", "incident_far_over_near",
+            "incident_first_harmonic_far_over_near", "reflection_coefficient",
+            "reflection_coefficient_first_harmonic_at_array", "reflection_coefficient_peak_band",
+            "max_abs_surface_volume_drift", "cells", "particles", "wall_seconds"]
+
+
+def variants() -> str:
+    d = json.loads((RRES / "wave_trains_variants.json").read_text())
+    rows = [[f"`{n}`"] + [r.get(k) for k in VAR_KEYS] + [_ov(r)]
+            for n, r in d.items() if isinstance(r, dict)]
+    return _table(["run"] + [f"`{k}`" for k in VAR_KEYS] + ["overrides"], rows)
+
+
+DEV_PAGES = {"sweep": sweep, "decay": decay, "direction_bias": direction_bias,
+             "shift_dissipation": shift_dissipation, "variants": variants}
+
 PAGES = {"standing_wave": standing_wave, "solitary_flat": solitary_flat,
          "solitary_bar": solitary_bar, "runup": runup, "wave_trains": wave_trains}
 
@@ -119,14 +214,15 @@ def main(argv=None) -> int:
     ap.add_argument("--check", action="store_true")
     args = ap.parse_args(argv)
     stale = []
-    for name, fn in PAGES.items():
-        text = "<!-- generated by docs/gen_validation.py from validation/results; do not edit -->\n" + fn()
-        path = OUT / f"{name}.md"
+    jobs = [(OUT, n, f) for n, f in PAGES.items()] + [(DEV, n, f) for n, f in DEV_PAGES.items()]
+    for folder, name, fn in jobs:
+        text = "<!-- generated by docs/gen_validation.py from the stored JSON; do not edit -->\n" + fn()
+        path = folder / f"{name}.md"
         if args.check:
             if not path.exists() or path.read_text(encoding="utf-8") != text:
                 stale.append(str(path))
         else:
-            OUT.mkdir(parents=True, exist_ok=True)
+            folder.mkdir(parents=True, exist_ok=True)
             path.write_text(text, encoding="utf-8")
     if stale:
         print("stale: " + ", ".join(stale) + "; run python docs/gen_validation.py", file=sys.stderr)

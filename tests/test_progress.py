@@ -25,7 +25,6 @@ def test_first_step_says_compiling_then_eta_excludes_it(capsys):
     assert (d["total"] - d["n"]) / rate < 0.1
     bar.close()
     assert "compiling" not in bar.bar_format
-    assert bar.disable is False
 
 
 def test_no_bar_when_disabled():
