@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 from wavetank import load_case
-from wavetank.simulation import _progress_bar
+from wavetank.output.progress import progress_bar as _progress_bar
 
 
 def test_first_step_says_compiling_then_eta_excludes_it(capsys):

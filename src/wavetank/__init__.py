@@ -8,7 +8,7 @@ Script and CLI build the same objects::
 
 Results are read back with ``wavetank.open_run(folder)`` (:mod:`wavetank.results`).
 
-A run keeps BLAS to one thread while it runs (``threadpoolctl``, inside ``Simulation.run``):
+A run keeps BLAS to one thread while it runs (``threadpoolctl``, inside ``Simulation.run``, ``wavetank.output.progress``):
 wavetank's BLAS calls are short vector operations, where a thread pool costs more than it
 gives. Importing wavetank changes nothing in the user's process.
 """

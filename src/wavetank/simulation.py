@@ -31,6 +31,7 @@ from .guard import Guard
 from .output.checkpoint import (CheckpointError, latest_checkpoint, list_checkpoints,
                                 read_checkpoint, write_checkpoint)
 from .output.files import atomic_write_json, atomic_write_text
+from .output.progress import one_blas_thread
 from .output.timeseries import CsvSeries
 from .output.vtk import PvdSeries, write_mesh_snapshot, write_particle_snapshot
 from .particles import AIR, WATER
@@ -232,19 +233,6 @@ def _case_differences(a: dict, b: dict, prefix: str = "") -> list[str]:
     return diffs
 
 
-def _one_blas_thread(fn):
-    """Run ``fn`` with BLAS on one thread (its calls here are short vector operations, where a
-    thread pool costs more than it gives); the caller's setting is restored afterwards."""
-    import functools
-
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        from threadpoolctl import threadpool_limits
-        with threadpool_limits(1, "blas"):
-            return fn(*args, **kwargs)
-    return wrapper
-
-
 class Simulation:
     """Runs a model to ``case.time.end``: fixed or adaptive Δt, outputs, guard, checkpoints.
 
@@ -297,7 +285,7 @@ class Simulation:
         return f"adaptive steps (first {self.dt:.3g} s, cfl {self.case.time.cfl:g})"
 
     # ---- the run ----------------------------------------------------------------------
-    @_one_blas_thread
+    @one_blas_thread
     def run(self) -> dict:
         case, model, out = self.case, self.model, self.out
         tm = case.time
@@ -751,37 +739,7 @@ def _threads() -> int:
     return get_threads()
 
 
-_BAR_FORMAT = "{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]"
-
-
 def _progress_bar(case: Case, enabled: bool, t0: float):
-    """Progress in simulated seconds (steps may vary in length). The first step compiles the
-    numba kernels on a fresh install, so until it is done the bar says so instead of an ETA,
-    and the rate is measured from the end of the first step."""
-    if not enabled:
-        return None
-    import sys
-
-    from tqdm import tqdm
-
-    class _Bar(tqdm):
-        _warm = False
-
-        def update(self, n=1):
-            if self._warm:
-                return super().update(n)
-            self._warm = True
-            self.n += n
-            self.initial = self.n            # the rate (and ETA) counts from here on
-            self.start_t = self.last_print_t = self._time()
-            self.last_print_n = self.n
-            self.bar_format = _BAR_FORMAT
-            self.refresh()
-            return True
-
-    tty = sys.stderr.isatty()
-    bar = _Bar(total=case.time.end - case.time.start, initial=t0 - case.time.start,
-               desc=case.run.name, dynamic_ncols=True,
-               mininterval=0.5 if tty else 30.0, file=sys.stderr,
-               bar_format="{desc}: first step, compiling kernels (first run only) ...")
-    return bar
+    """Progress in simulated seconds (steps may vary in length); see ``output.progress``."""
+    from .output.progress import progress_bar
+    return progress_bar(case, enabled, t0)
