@@ -22,12 +22,14 @@ LAYERS = [
     {"waves"},                      # motion laws, wave theory, the paddle's own reading
     {"case"},                       # schema and loader (checks against mesh.bed, waves)
     {"diagnostics"},                # measurements and post-processing (reads case files)
+    {"results"},                    # a finished run's files as pandas and meshio objects
     {"timestep", "model"},
     {"schedules"},                  # when writers and callbacks act; the run's clock
     {"guard"},
     {"build"},                      # case -> parts -> Model
     {"analyses", "writers", "callbacks"},
     {"simulation"},
+    {"sweep"},                      # many runs, each a child process of its own
     {"cli", "__init__", "__main__"},
 ]
 RANK = {part: i for i, layer in enumerate(LAYERS) for part in layer}

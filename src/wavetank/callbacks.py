@@ -7,7 +7,6 @@ and the progress bar; ``Simulation.add_callback(schedule, fn)`` adds a ``fn(mode
 """
 from __future__ import annotations
 
-import sys
 from typing import Callable
 
 import numpy as np
@@ -115,14 +114,10 @@ class ProgressBar(Callback):
     name = "progress"
 
     def open(self, sim) -> None:
-        from tqdm import tqdm
+        from .output.progress import progress_bar
 
-        case, tty = sim.case, sys.stderr.isatty()
         self.t = sim.model.time
-        self.bar = tqdm(total=case.time.end - case.time.start,
-                        initial=self.t - case.time.start, desc=case.run.name,
-                        dynamic_ncols=True, mininterval=0.5 if tty else 30.0, file=sys.stderr,
-                        bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
+        self.bar = progress_bar(sim.case, True, self.t)
 
     def __call__(self, sim) -> None:
         m, tm = sim.model, sim.case.time

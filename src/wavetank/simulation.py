@@ -37,6 +37,7 @@ from .model import BlowUpError, Model
 from .output.checkpoint import (CheckpointError, latest_checkpoint, list_checkpoints,
                                 read_checkpoint)
 from .output.files import atomic_write_json, atomic_write_text
+from .output.progress import one_blas_thread
 from .particles import AIR, WATER
 from .schedules import Every, RunClock, Schedule
 from .timestep import EventClock, default_gravity_cfl, first_dt, land, new_dt
@@ -165,6 +166,7 @@ class Simulation:
         return f"adaptive steps (first {self.dt:.3g} s, cfl {self.case.time.cfl:g})"
 
     # ---- the run ----------------------------------------------------------------------
+    @one_blas_thread
     def run(self) -> dict:
         model, tm = self.model, self.case.time
         actions = self._open()

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..case import Case, load_case
-from ..output.timeseries import read_csv_header, read_csv_series
+from ..case import Case
+from ..output.timeseries import read_csv_series
 
 
 @dataclass
@@ -39,24 +39,26 @@ class RunRecord:
     def from_files(cls, run_dir: str | Path) -> "RunRecord":
         """A run's record from its output folder: case.toml (through the loader), gauges.csv,
         and energy.csv and profile_t*.csv where they exist."""
+        from ..results import open_run
+
         d = Path(run_dir)
-        case = load_case(d / "case.toml")
-        cols, g = read_csv_series(d / "gauges.csv")
-        xs = np.array([float(x) for x in read_csv_header(d / "gauges.csv")["gauge_x_m"].split()])
-        if len(xs) != len(cols) - 1:
+        run = open_run(d)
+        case = run.case
+        g = run.gauges
+        xs = np.asarray(run.gauge_x, float)
+        if len(xs) != g.shape[1]:
             raise ValueError(f"{d / 'gauges.csv'}: {len(xs)} gauge positions in the header "
-                             f"for {len(cols) - 1} columns")
-        t, eta = g[:, 0], g[:, 1:]
+                             f"for {g.shape[1]} columns")
+        t, eta = g.index.to_numpy(float), g.to_numpy(float)
         energy = np.full((len(t), 3), np.nan)
         sv = None
         L = case.domain.length
         bed = case.bed.profile() if case.bed is not None else None
         still = case.initial.depth
         if (d / "energy.csv").is_file():
-            ecols, e = read_csv_series(d / "energy.csv")
-            energy = e[:, [ecols.index("kinetic"), ecols.index("potential"),
-                           ecols.index("water_volume_m2")]]
-            sv = e[:, ecols.index("surface_volume_m2")]
+            e = run.energy
+            energy = e[["kinetic", "potential", "water_volume_m2"]].to_numpy(float)
+            sv = e["surface_volume_m2"].to_numpy(float)
             vol0 = float(energy[0, 2])
             still = vol0 / L if bed is None else bed.still_level(vol0, 0.0, L)
         profiles = {}

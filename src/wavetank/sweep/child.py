@@ -1,8 +1,9 @@
 """``python -m wavetank.sweep.child run ...``: ``wavetank`` for a sweep's child process.
 
-Before running, the child asks Linux to send it SIGTERM when the process that started it dies
-(``PR_SET_PDEATHSIG``), so a killed sweep never leaves runs going on unseen: each child
-checkpoints, writes its summary as interrupted and exits, and ``--resume`` continues it.
+The child asks Linux to send it SIGTERM when the process that started it dies
+(``PR_SET_PDEATHSIG``, kept across ``exec``), then becomes ``python -m wavetank.cli``. So a
+killed sweep never leaves runs going on unseen: each child checkpoints, writes its summary as
+interrupted and exits, and ``--resume`` continues it.
 """
 from __future__ import annotations
 
@@ -27,5 +28,4 @@ def _die_with_parent() -> None:
 
 if __name__ == "__main__":
     _die_with_parent()
-    from ..cli import main
-    sys.exit(main(sys.argv[1:]))
+    os.execv(sys.executable, [sys.executable, "-m", "wavetank.cli", *sys.argv[1:]])

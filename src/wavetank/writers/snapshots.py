@@ -35,15 +35,22 @@ class _Snapshots(Writer):
 
 
 class FieldWriter(_Snapshots):
-    """fields.pvd: the mesh's pressure, velocity and density (after a solved step)."""
+    """fields.pvd: the mesh's pressure, velocity and density. The t = 0 snapshot has the
+    particles' cell means and no pressure (NaN: none is solved before the first step), so
+    fields.pvd and particles.pvd share one time axis."""
 
     name = "fields"
 
+    def start(self, model, clock) -> None:
+        self.write(model, clock)
+
     def _snapshot(self, model) -> bool:
-        if model.last.pressure is None:       # no pressure exists before the first step
-            return False
+        p, u, rho = model.last.pressure, model.last.cell_u, model.last.cell_rho
+        if p is None:
+            f0 = model.transfer.to_mesh(model.particles, model.mesh)
+            u, rho = f0.u, f0.rho
         write_mesh_snapshot(self.series, model.time, model.mesh.nodes, model.mesh.triangles,
-                            model.last.pressure, model.last.cell_u, model.last.cell_rho)
+                            p, u, rho)
         return True
 
 
