@@ -165,3 +165,9 @@ def test_seed_statistics_and_richardson():
     assert r.gci_fine == pytest.approx(1.25 * (0.021 / 2.007) / 3, rel=1e-6)
     with pytest.raises(ValueError, match="monotonically"):
         richardson([0.1, 0.2, 0.4], [1.0, 1.2, 1.1])
+
+
+def test_the_example_sweep_file_is_valid():
+    sw = load_sweep(Path(__file__).resolve().parents[1] / "examples" / "sweep_amplitude.toml")
+    assert len(sw.points) == 6
+    assert {p.name for p in sw.points} >= {"amplitude0.1_rho_air1", "amplitude0.5_rho_air1.2"}
