@@ -175,7 +175,8 @@ def build_model(case: Case, mesh=None) -> Model:
                   projection_weighting=case.solver.projection_weighting,
                   switch_mesh=build_mesh(case, "left") if case.mesh.kind == "structured"
                   and case.mesh.diagonal == "switching" else None,
-                  switch_steps=case.mesh.switch_steps or SWITCH_STEPS)
+                  switch_steps=case.mesh.switch_steps or SWITCH_STEPS,
+                  balance=case.solver.balance)
     if motion is not None:
         wm = case.wavemaker
         if wm.active_absorption:

@@ -37,6 +37,7 @@ import numpy as np
 
 from .diagnostics.gauges import paddle_elevation
 from .fem import GradientProjector, PressureSolver, cell_gradient, vertex_mean
+from .fem.hydrostatic import HydrostaticBalance
 from .mesh import MeshError, TriangleMesh
 from .mesh.moving import PistonStretch
 from .particles import Particles
@@ -113,7 +114,8 @@ class Model:
                  projection_weighting: str = "volume", shift_surface: str = "free",
                  rho_water: float = 1000.0, shift_slow_time: float = 0.0,
                  shift_carry_velocity: bool = False, vertex_averaging: str = "area",
-                 switch_mesh: TriangleMesh | None = None, switch_steps: int = 50):
+                 switch_mesh: TriangleMesh | None = None, switch_steps: int = 50,
+                 balance: str = "none"):
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
         self.transfer = transfer
@@ -152,9 +154,12 @@ class Model:
             av = VertexAverager(m, self.is_open, vertex_averaging)
             sh = None
             if shift_time > 0.0:
+                # balanced: the shift's target is the seeded lattice's own P1 counts, so it
+                # does not move particles that nothing else moves
                 sh = ParticleShifter(m, dirichlet, self.is_open, particles.area, shift_time, av,
                                      method=pressure_method, surface=shift_surface,
-                                     slow_time=shift_slow_time)
+                                     slow_time=shift_slow_time,
+                                     reference=particles if balance == "hydrostatic" else None)
             return MeshOperators(m, ps, GradientProjector(m, ps.pattern, ordering=ps.ordering),
                                  av, sh, PistonStretch(m) if wavemaker is not None else None)
 
@@ -172,6 +177,14 @@ class Model:
                 raise ValueError(f"mesh.switch_steps = {switch_steps}: use 1 or more")
             self.operators.append(operators(switch_mesh))
         self._active = 0
+        # solver.balance = "hydrostatic": the split p = p_h + p_d (fem/hydrostatic.py)
+        if balance not in ("none", "hydrostatic"):
+            raise ValueError(f"solver.balance = {balance!r}: use 'none' or 'hydrostatic'")
+        self.balance = None
+        if balance == "hydrostatic":
+            self.balance = HydrostaticBalance(mesh, float(np.sqrt(2.0 * np.median(mesh.areas))),
+                                              float(gravity), float(rho_air))
+        self._p_dynamic = None        # p_d of the last step (the next solve's first guess)
         if hasattr(transfer, "bind"):
             transfer.bind(self.averager, self.wall_velocity)
         self.damping = damping           # None or (x_start, x_end, σ_max): the far-end zone
@@ -362,13 +375,21 @@ class Model:
         vu_old = self.averager(f.u, self.wall_velocity, vrho)
         self.set_wall_velocity(self.time + dt)
         # 3. intermediate velocity (Eq. 7), damped in the absorption zone (implicitly)
-        ustar = f.u + dt * self.gravity
+        if self.balance is None:
+            ustar = f.u + dt * self.gravity
+        else:
+            # ---- solver.balance = "hydrostatic": gravity less the hydrostatic pressure's
+            # vertical gradient is 0 exactly; its horizontal gradient at fixed y stays
+            ustar = f.u.copy()
+            ustar[:, 0] += dt * self.balance.force(parts, mesh)
+            t0 = tm.add("balance", t0)
         sigma = self.damping_rate()
         if sigma is not None:
             ustar /= (1.0 + dt * sigma)[:, None]
         # 4. pressure (Eq. 8); h·n = 0 on fixed walls, the paddle's velocity on the piston
-        p = self.pressure_solver.solve(f.rho, ustar, dt, self.piston_flux(), p0=self.last.pressure,
-                                       source=self.volume_source(f))
+        p = self.pressure_solver.solve(f.rho, ustar, dt, self.piston_flux(),
+                                       p0=self.last.pressure if self.balance is None
+                                       else self._p_dynamic, source=self.volume_source(f))
         t0 = tm.add("pressure", t0)
         # 5.–6. gradient (projected, Eq. 12) and correction (Eq. 13)
         grad = cell_gradient(p, mesh.triangles, mesh.shape_gradients) / f.rho[:, None]
@@ -414,6 +435,9 @@ class Model:
             self.created[AIR] += added
             self.removed[AIR] += dropped
             tm.add("reseed", t0)
+        if self.balance is not None:       # ---- the total pressure for output: p_h + p_d
+            self._p_dynamic = p
+            p = p + self.balance.pressure_at(mesh.nodes)
         self.last = StepState(pressure=p, cell_u=u_new, cell_rho=f.rho, n_empty=f.n_empty)
         self.n_steps += 1
         self.time += dt
@@ -449,6 +473,8 @@ class Model:
             v = getattr(self.last, k)
             if v is not None:
                 arrays[f"last_{k}"] = v
+        if self._p_dynamic is not None:
+            arrays["last_pressure_dynamic"] = self._p_dynamic
         meta = {"time": self.time, "n_steps": self.n_steps,
                 "particle_area": p.area, "n_empty": self.last.n_empty,
                 "created": {str(k): v for k, v in self.created.items()},
@@ -522,6 +548,7 @@ class Model:
         self.last = StepState(**{k: arrays.get(f"last_{k}") for k in ("pressure", "cell_u",
                                                                       "cell_rho")},
                               n_empty=int(meta["n_empty"]))
+        self._p_dynamic = arrays.get("last_pressure_dynamic")
         self.time = float(meta["time"])
         self.n_steps = int(meta["n_steps"])
         self.created = {int(k): int(v) for k, v in meta["created"].items()}

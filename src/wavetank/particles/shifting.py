@@ -153,9 +153,11 @@ def tangential_at_surface(d, vd, gphi, areas, triangles, flag):
 class ParticleShifter:
     def __init__(self, mesh, dirichlet: np.ndarray, is_open: np.ndarray, particle_area: float,
                  relax_time: float, averager, method: str = "auto",
-                 surface: str = "free", slow_time: float = 0.0):
+                 surface: str = "free", slow_time: float = 0.0, reference=None):
         """``averager``: the model's cell → vertex averaging with its wall conditions (the
-        displacement uses it with every wall at rest)."""
+        displacement uses it with every wall at rest). ``reference``: particles (as seeded)
+        whose own P1 counts are the target, as a ratio to the seeded density m_v kept through
+        mesh moves, so that a lattice nothing else moves is not shifted; None: m_v itself."""
         if not relax_time > 0:
             raise ValueError(f"particles.shift_time = {relax_time}: must be > 0 (0 switches "
                              "shifting off)")
@@ -182,7 +184,11 @@ class ParticleShifter:
         # (a direct solve each step, so a restart repeats the run bit for bit)
         self.solver = PressureSolver(mesh, self.dirichlet, method=method)
         self._ones = np.ones(mesh.n_cells)
+        self._target_ratio = None
         self.refresh_geometry()
+        if reference is not None:
+            self._target_ratio = self.counts(reference) / self.seeded
+            self.seeded = self.seeded * self._target_ratio
         self.last_displacement = 0.0     # the largest |δ| of the last step (m)
 
     def refresh_geometry(self) -> None:
@@ -192,6 +198,8 @@ class ParticleShifter:
         self.solver.factorise(self._ones, 1.0)
         self.seeded = np.bincount(m.triangles.ravel(), weights=np.repeat(m.areas / 3.0, 3),
                                   minlength=m.n_nodes) / self.area
+        if getattr(self, "_target_ratio", None) is not None:
+            self.seeded = self.seeded * self._target_ratio
 
     def counts(self, particles) -> np.ndarray:
         """n_v = Σ_p λ_v(x_p) (a pass of its own; the adjoint transfers return it for free)."""

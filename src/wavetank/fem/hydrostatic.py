@@ -1,0 +1,169 @@
+"""A well-balanced step: the pressure split into a hydrostatic part from the particles and a
+dynamic remainder (``solver.balance = "hydrostatic"``).
+
+Why. With the P0 density and P1 pressure of Eq. 8, the cell force g − (1/ρ_K)∇p vanishes for
+every cell only if ∇p = ρ_K g cell by cell; a continuous P1 p cannot have that where the two
+triangles of a rectangle (or any neighbours) hold different water fractions, so at rest the
+step itself drives currents at the surface.
+
+What. Write p = p_h + p_d with the hydrostatic pressure of the particles' density field,
+
+    p_h(x, y) = g ∫_y^top ρ̂(x, y') dy',
+
+so that −(1/ρ)∂_y p_h + g_y = 0 identically (taken as exact, not discretised) and the only
+hydrostatic force left is the horizontal one, −(1/ρ̂) ∂_x p_h at fixed y. The intermediate
+velocity is u* = u^n + Δt (−(1/ρ̂) ∂_x p_h, 0) and Eq. 8 (with Eq. 12) is solved for p_d.
+At rest with level strata the horizontal force is zero (to round-off), so u* = 0, p_d = 0 and
+u stays 0 wherever the surface sits, on any mesh and at any density ratio.
+
+ρ̂ is measured on a grid of nodes (X_j, Y_k) spanning the flume, as the water-fraction gauge
+does (``diagnostics/gauges.py``): ρ̂_jk = Σ ρ_p W_j(x_p) T_k(y_p) / Σ W_j(x_p) T_k(y_p) with
+hats W_j, T_k of half-width ΔX, ΔY. The ratio makes it independent of how many particle
+columns a node's support holds (walls cut numerator and denominator alike), so level strata
+give the same ρ̂ in every grid column. p_h on the nodes is the trapezoid integral from the top
+(p_h = 0 there: the open top's Dirichlet value, and the closed tank's reference node); nodes
+no particle reaches take the value of the node above (under a bed: water), or ρ_air at the
+top. The cell force is the mean of −(1/ρ̂)∂_x p_h at three interior points of the cell, both
+read bilinearly from the grid, so ∂_x is taken at fixed y on any triangulation.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..jit import jit
+
+# the cell's quadrature points, in barycentric coordinates (a degree-2 rule)
+_QUAD = ((2.0 / 3.0, 1.0 / 6.0, 1.0 / 6.0), (1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0),
+         (1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0))
+
+
+@jit
+def grid_density(pos, rho, x0, dx, nx, y0, dy, ny, rho_top):
+    """ρ̂ on the (nx+1) × (ny+1) nodes: the hat-weighted mean of the particles' ρ."""
+    s_rho = np.zeros((nx + 1, ny + 1))
+    s_one = np.zeros((nx + 1, ny + 1))
+    for p in range(pos.shape[0]):
+        rx = (pos[p, 0] - x0) / dx
+        i = int(np.floor(rx))
+        i = min(max(i, 0), nx - 1)
+        fx = min(max(rx - i, 0.0), 1.0)
+        ry = (pos[p, 1] - y0) / dy
+        k = int(np.floor(ry))
+        k = min(max(k, 0), ny - 1)
+        fy = min(max(ry - k, 0.0), 1.0)
+        r = rho[p]
+        w00 = (1.0 - fx) * (1.0 - fy)
+        w10 = fx * (1.0 - fy)
+        w01 = (1.0 - fx) * fy
+        w11 = fx * fy
+        s_rho[i, k] += w00 * r
+        s_one[i, k] += w00
+        s_rho[i + 1, k] += w10 * r
+        s_one[i + 1, k] += w10
+        s_rho[i, k + 1] += w01 * r
+        s_one[i, k + 1] += w01
+        s_rho[i + 1, k + 1] += w11 * r
+        s_one[i + 1, k + 1] += w11
+    out = np.empty((nx + 1, ny + 1))
+    for i in range(nx + 1):
+        above = rho_top
+        for k in range(ny, -1, -1):
+            if s_one[i, k] > 0.0:
+                above = s_rho[i, k] / s_one[i, k]
+            out[i, k] = above
+    return out
+
+
+@jit
+def hydrostatic_grid(rho_hat, dy, g):
+    """p_h on the nodes: g ∫ ρ̂ dy from the top node down (trapezoid rule), 0 at the top."""
+    nx1, ny1 = rho_hat.shape
+    p = np.zeros((nx1, ny1))
+    for i in range(nx1):
+        for k in range(ny1 - 2, -1, -1):
+            p[i, k] = p[i, k + 1] + 0.5 * g * dy * (rho_hat[i, k] + rho_hat[i, k + 1])
+    return p
+
+
+@jit
+def horizontal_force(ph, rho_hat, x0, dx, nx, y0, dy, ny, nodes, triangles, quad):
+    """Per cell: the mean of −(1/ρ̂) ∂_x p_h over the cell's quadrature points."""
+    nc = triangles.shape[0]
+    out = np.zeros(nc)
+    nq = quad.shape[0]
+    for c in range(nc):
+        a, b, d = triangles[c, 0], triangles[c, 1], triangles[c, 2]
+        acc = 0.0
+        for q in range(nq):
+            x = quad[q, 0] * nodes[a, 0] + quad[q, 1] * nodes[b, 0] + quad[q, 2] * nodes[d, 0]
+            y = quad[q, 0] * nodes[a, 1] + quad[q, 1] * nodes[b, 1] + quad[q, 2] * nodes[d, 1]
+            rx = (x - x0) / dx
+            i = min(max(int(np.floor(rx)), 0), nx - 1)
+            fx = min(max(rx - i, 0.0), 1.0)
+            ry = (y - y0) / dy
+            k = min(max(int(np.floor(ry)), 0), ny - 1)
+            fy = min(max(ry - k, 0.0), 1.0)
+            dpx = ((1.0 - fy) * (ph[i + 1, k] - ph[i, k])
+                   + fy * (ph[i + 1, k + 1] - ph[i, k + 1])) / dx
+            r = ((1.0 - fx) * (1.0 - fy) * rho_hat[i, k] + fx * (1.0 - fy) * rho_hat[i + 1, k]
+                 + (1.0 - fx) * fy * rho_hat[i, k + 1] + fx * fy * rho_hat[i + 1, k + 1])
+            acc += -dpx / r
+        out[c] = acc / nq
+    return out
+
+
+@jit
+def grid_values(field, x0, dx, nx, y0, dy, ny, pts):
+    """The grid field read bilinearly at points (n, 2)."""
+    out = np.empty(pts.shape[0])
+    for p in range(pts.shape[0]):
+        rx = (pts[p, 0] - x0) / dx
+        i = min(max(int(np.floor(rx)), 0), nx - 1)
+        fx = min(max(rx - i, 0.0), 1.0)
+        ry = (pts[p, 1] - y0) / dy
+        k = min(max(int(np.floor(ry)), 0), ny - 1)
+        fy = min(max(ry - k, 0.0), 1.0)
+        out[p] = ((1.0 - fx) * (1.0 - fy) * field[i, k] + fx * (1.0 - fy) * field[i + 1, k]
+                  + (1.0 - fx) * fy * field[i, k + 1] + fx * fy * field[i + 1, k + 1])
+    return out
+
+
+class HydrostaticBalance:
+    """The hydrostatic part of the split step for one flume.
+
+    ``spacing``: the grid's target node spacing (m), about a cell; the grid spans the mesh's
+    current bounding box, so it follows a piston. ``gravity``: g > 0 (m/s²)."""
+
+    def __init__(self, mesh, spacing: float, gravity: float, rho_air: float):
+        if not spacing > 0:
+            raise ValueError(f"hydrostatic balance: grid spacing {spacing!r} must be > 0")
+        self.spacing = float(spacing)
+        self.g = float(gravity)
+        self.rho_air = float(rho_air)
+        self.quad = np.array(_QUAD)
+        self.rho_hat = None
+        self.ph = None
+        self._grid(mesh)
+
+    def _grid(self, mesh) -> None:
+        lo, hi = mesh.nodes.min(axis=0), mesh.nodes.max(axis=0)
+        self.nx = max(2, int(round((hi[0] - lo[0]) / self.spacing)))
+        self.ny = max(2, int(round((hi[1] - lo[1]) / self.spacing)))
+        self.x0, self.y0 = float(lo[0]), float(lo[1])
+        self.dx = (float(hi[0]) - self.x0) / self.nx
+        self.dy = (float(hi[1]) - self.y0) / self.ny
+
+    def force(self, particles, mesh) -> np.ndarray:
+        """The cells' horizontal hydrostatic acceleration −(1/ρ̂)∂_x p_h (n_cells,) for the
+        particles' present density field (the grid follows the mesh's bounding box)."""
+        self._grid(mesh)
+        self.rho_hat = grid_density(particles.pos, particles.rho, self.x0, self.dx, self.nx,
+                                    self.y0, self.dy, self.ny, self.rho_air)
+        self.ph = hydrostatic_grid(self.rho_hat, self.dy, self.g)
+        return horizontal_force(self.ph, self.rho_hat, self.x0, self.dx, self.nx, self.y0,
+                                self.dy, self.ny, mesh.nodes, mesh.triangles, self.quad)
+
+    def pressure_at(self, points: np.ndarray) -> np.ndarray:
+        """p_h of the last ``force`` call at points (n, 2), e.g. the mesh nodes."""
+        return grid_values(self.ph, self.x0, self.dx, self.nx, self.y0, self.dy, self.ny,
+                           np.ascontiguousarray(points, dtype=np.float64))
