@@ -183,7 +183,7 @@ class Model:
         self.balance = None
         if balance == "hydrostatic":
             self.balance = HydrostaticBalance(mesh, float(np.sqrt(2.0 * np.median(mesh.areas))),
-                                              float(gravity), float(rho_air))
+                                              float(gravity), float(rho_air), float(rho_water))
         self._p_dynamic = None        # p_d of the last step (the next solve's first guess)
         if hasattr(transfer, "bind"):
             transfer.bind(self.averager, self.wall_velocity)

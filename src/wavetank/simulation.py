@@ -25,6 +25,7 @@ from .case import Case, case_to_toml
 from .diagnostics import analysis
 from .diagnostics.energy import water_energy
 from .diagnostics.gauges import surface_elevation, surface_profile, surface_volume
+from .diagnostics.noise import NOISE_WINDOW, SurfaceNoise
 from .model import BlowUpError, Model
 from .diagnostics.probes import Probes
 from .guard import Guard
@@ -99,6 +100,9 @@ class Diagnostics:
                 rows = np.asarray(resume["breaking"])
                 self.breaking.rows = [tuple(r) for r in rows.tolist()
                                       if r[0] <= resume["until"]]
+        # free-surface noise (summary.json): η and the air's speed within two cells above it
+        self.noise = SurfaceNoise(self.gauge_x, self.gauge_half_width, window=NOISE_WINDOW,
+                                  band=2.0 * float(np.median(np.sqrt(2.0 * model.mesh.areas))))
         gauge_cols = ["t"] + [f"eta_x{x:g}" for x in self.gauge_x]
         if resume is not None:
             until = resume["until"]
@@ -150,6 +154,7 @@ class Diagnostics:
                                 e["volume"], e["n_water"], m.particles.count(AIR),
                                 m.last.n_empty, m.max_courant(dt), dt, sv])
         self.gauges_csv.append([m.time, *eta])
+        self.noise.sample(m.time, m.particles, eta, self.still_depth)
         return e["kinetic"] + e["potential"]
 
     def profile(self, out: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -556,6 +561,7 @@ class Simulation:
         if model.wavemaker is not None:
             s["wavemaker"] = model.wavemaker.report()
         s.update(diag.breaking_summary())        # cases with a [bed]; {} otherwise
+        s.update(diag.noise.summary())           # since the start (or the restart)
         if case.wavemaker is not None and case.wavemaker.motion == "solitary":
             s.update(solitary_metrics(case, model, diag))
         if case.wavemaker is not None and case.wavemaker.motion in ("regular", "irregular"):

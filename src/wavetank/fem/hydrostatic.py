@@ -24,7 +24,10 @@ give the same ρ̂ in every grid column. p_h on the nodes is the trapezoid integ
 (p_h = 0 there: the open top's Dirichlet value, and the closed tank's reference node); nodes
 no particle reaches take the value of the node above (under a bed: water), or ρ_air at the
 top. The cell force is the mean of −(1/ρ̂)∂_x p_h at three interior points of the cell, both
-read bilinearly from the grid, so ∂_x is taken at fixed y on any triangulation.
+read bilinearly from the grid, so ∂_x is taken at fixed y on any triangulation. Each point's
+value is capped at the deep water's, |∂_x p_h| / ρ_water on the grid's bottom row: in the band
+the hats smooth the surface over, ∂_x p_h and ρ̂ are both small and their ratio is not (a
+tilted surface of slope 0.2 gave the air there 5 g × slope without the cap).
 """
 from __future__ import annotations
 
@@ -86,8 +89,9 @@ def hydrostatic_grid(rho_hat, dy, g):
 
 
 @jit
-def horizontal_force(ph, rho_hat, x0, dx, nx, y0, dy, ny, nodes, triangles, quad):
-    """Per cell: the mean of −(1/ρ̂) ∂_x p_h over the cell's quadrature points."""
+def horizontal_force(ph, rho_hat, x0, dx, nx, y0, dy, ny, nodes, triangles, quad, rho_heavy):
+    """Per cell: the mean of −(1/ρ̂) ∂_x p_h over the cell's quadrature points, each capped
+    at |∂_x p_h| / ρ_heavy on the grid's bottom row (the column pair's deep water)."""
     nc = triangles.shape[0]
     out = np.zeros(nc)
     nq = quad.shape[0]
@@ -107,7 +111,12 @@ def horizontal_force(ph, rho_hat, x0, dx, nx, y0, dy, ny, nodes, triangles, quad
                    + fy * (ph[i + 1, k + 1] - ph[i, k + 1])) / dx
             r = ((1.0 - fx) * (1.0 - fy) * rho_hat[i, k] + fx * (1.0 - fy) * rho_hat[i + 1, k]
                  + (1.0 - fx) * fy * rho_hat[i, k + 1] + fx * fy * rho_hat[i + 1, k + 1])
-            acc += -dpx / r
+            acc_q = -dpx / r
+            # no fluid accelerates faster than the heavy fluid at the column's foot: in the
+            # smoothed band above the surface ∂x p_h and ρ̂ are both small and their ratio is
+            # not (the hats' tails do not translate with the surface)
+            cap = abs(ph[i + 1, 0] - ph[i, 0]) / (dx * rho_heavy)
+            acc += min(max(acc_q, -cap), cap)
         out[c] = acc / nq
     return out
 
@@ -134,12 +143,14 @@ class HydrostaticBalance:
     ``spacing``: the grid's target node spacing (m), about a cell; the grid spans the mesh's
     current bounding box, so it follows a piston. ``gravity``: g > 0 (m/s²)."""
 
-    def __init__(self, mesh, spacing: float, gravity: float, rho_air: float):
+    def __init__(self, mesh, spacing: float, gravity: float, rho_air: float,
+                 rho_water: float = 1000.0):
         if not spacing > 0:
             raise ValueError(f"hydrostatic balance: grid spacing {spacing!r} must be > 0")
         self.spacing = float(spacing)
         self.g = float(gravity)
         self.rho_air = float(rho_air)
+        self.rho_heavy = max(float(rho_water), float(rho_air))
         self.quad = np.array(_QUAD)
         self.rho_hat = None
         self.ph = None
@@ -161,7 +172,8 @@ class HydrostaticBalance:
                                     self.y0, self.dy, self.ny, self.rho_air)
         self.ph = hydrostatic_grid(self.rho_hat, self.dy, self.g)
         return horizontal_force(self.ph, self.rho_hat, self.x0, self.dx, self.nx, self.y0,
-                                self.dy, self.ny, mesh.nodes, mesh.triangles, self.quad)
+                                self.dy, self.ny, mesh.nodes, mesh.triangles, self.quad,
+                                self.rho_heavy)
 
     def pressure_at(self, points: np.ndarray) -> np.ndarray:
         """p_h of the last ``force`` call at points (n, 2), e.g. the mesh nodes."""

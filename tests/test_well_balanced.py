@@ -1,0 +1,158 @@
+"""The well-balanced step (solver.balance = "hydrostatic", fem/hydrostatic.py): still water stays
+still wherever its surface cuts the mesh, and the split step still moves waves.
+
+At rest the horizontal hydrostatic force is zero to round-off, so the dynamic pressure is zero
+and no particle moves: the tolerance 1e-6 m/s is the issue's target; measured 1e-14 m/s. The
+paper's step in the same tanks reaches 0.1–0.2 m/s in 1 s (test_physics.py), so each test
+fails without the balance.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from wavetank import Simulation, build_model
+from wavetank.case import case_from_dict, load_case
+from wavetank.diagnostics.analysis import standing_wave_period
+from wavetank.fem.hydrostatic import HydrostaticBalance
+from wavetank.particles import WATER
+
+
+def still_tank(depth, mesh=None, bed=None, rho_air=1.0, balance="hydrostatic", spacing=0.04,
+               scheme=None):
+    d = {"domain": {"length": 2.0, "height": 2.0},
+         "mesh": mesh or {"nx": 10, "ny": 10, "diagonal": "right"},
+         "fluid": {"rho_air": rho_air},
+         "initial": {"depth": depth, "surface": "flat"},
+         "particles": {"spacing": spacing},
+         "solver": {"balance": balance},
+         "time": {"step": "fixed", "dt": 0.01, "end": 10.0}}
+    if scheme == "paper":
+        d["transfer"] = {"scheme": "pic_flip"}
+        d["particles"]["shift_time"] = 0.0
+        d["solver"]["projection_weighting"] = "volume"
+    if bed is not None:
+        d["bed"] = {"points": bed}
+    return build_model(case_from_dict(d))
+
+
+def max_speeds(m):
+    sp = np.linalg.norm(m.particles.vel, axis=1)
+    w = m.particles.phase == WATER
+    return float(sp[w].max()), float(sp[~w].max())
+
+
+def run_for(m, seconds, dt=0.01):
+    for _ in range(int(round(seconds / dt))):
+        m.step(dt)
+
+
+SLOPE = [[0.0, 0.0], [2.0, 0.6]]
+
+
+@pytest.mark.parametrize("depth, mesh, bed, rho_air, scheme", [
+    (1.04, None, None, 1.0, None),                      # levels inside the row [1.0, 1.2]
+    (1.10, None, None, 1.0, None),
+    (1.17, None, None, 1.0, None),
+    (1.10, None, None, 1000.0 / 1.2, None),             # density ratio 1.2:1
+    (1.10, None, None, 1.0, "paper"),                   # the paper's transfer
+    (1.10, {"kind": "gmsh", "size": 0.2}, None, 1.0, None),
+    (1.10, {"kind": "gmsh", "size": 0.2}, SLOPE, 1.0, None),
+], ids=["d1.04", "d1.10", "d1.17", "ratio1.2", "paper_transfer", "gmsh", "gmsh_slope"])
+def test_still_water_stays_still_for_10_s(depth, mesh, bed, rho_air, scheme):
+    m = still_tank(depth, mesh, bed, rho_air, scheme=scheme)
+    run_for(m, 10.0)
+    water, air = max_speeds(m)
+    assert water < 1e-6
+    assert air < 1e-6
+
+
+def test_the_papers_step_is_still_selectable_and_stirs_the_same_tank():
+    # the same tank as above with solver.balance = "none": the surface row's spurious currents
+    # (measured 0.1 m/s after 1 s) are what the balance removes
+    m = still_tank(1.10, balance="none")
+    run_for(m, 1.0)
+    water, _ = max_speeds(m)
+    assert water > 1e-2
+
+
+@pytest.mark.slow
+def test_still_water_stays_still_for_50_s():
+    m = still_tank(1.10, {"kind": "gmsh", "size": 0.2}, SLOPE)
+    run_for(m, 50.0)
+    water, air = max_speeds(m)
+    assert water < 1e-6
+    assert air < 1e-6
+
+
+def test_horizontal_force_is_minus_g_times_the_surface_slope_in_the_water():
+    """The grid's −(1/ρ̂)∂x p_h under a tilted surface η = d + s (x − L/2) is −g s (ρw − ρa)/ρw
+    in the water well below the surface, for any triangulation (here a gmsh mesh), 0 in the
+    air, and nowhere larger than the water's (the cap in the band above the surface).
+    Measured: the deep mean −g s × 0.999 to 1e-15 (s = 0.1), 0.9987 (s = 0.2)."""
+    from wavetank.build import build_mesh
+    from wavetank.particles import seed_two_phase
+
+    case = case_from_dict({"domain": {"length": 2.0, "height": 2.0},
+                           "mesh": {"kind": "gmsh", "size": 0.2},
+                           "initial": {"depth": 1.1}, "particles": {"spacing": 0.02},
+                           "time": {"end": 1.0}})
+    mesh = build_mesh(case)
+    x, y = mesh.centroids.T
+    for s in (0.1, 0.2):
+        parts = seed_two_phase(mesh, 2.0, 2.0, 0.02, lambda x: 1.1 + s * (x - 1.0), 1000.0, 1.0)
+        bal = HydrostaticBalance(mesh, 0.2, 9.81, 1.0, 1000.0)
+        fx = bal.force(parts, mesh)
+        deep = (y < 0.7) & (x > 0.3) & (x < 1.7)
+        assert fx[deep].mean() == pytest.approx(-9.81 * s * 0.999, rel=0.01)
+        assert np.abs(fx).max() < 1.2 * 9.81 * s
+        assert np.abs(fx[y > 1.1 + s + 0.45]).max() < 1e-9
+
+
+def test_a_disturbed_layer_comes_back_to_rest(tmp_path):
+    """A small cosine disturbance (a = 0.02 m, 0.1 of a cell height) in a tank with a strong PIC
+    fraction (α = 0.3, a viscous-like damping of the particles' velocity) decays; with the
+    balance it settles to a still surface, the paper's step keeps its spurious currents.
+    Measured after 20 s: the largest water speed 7e-4 (balanced) against 0.06 m/s."""
+    out = {}
+    for balance in ("hydrostatic", "none"):
+        case = case_from_dict({"domain": {"length": 2.0, "height": 2.0},
+                               "mesh": {"nx": 10, "ny": 10},
+                               "initial": {"depth": 1.1, "surface": "cosine", "amplitude": 0.02},
+                               "particles": {"spacing": 0.04},
+                               "transfer": {"pic_fraction": 0.3},
+                               "solver": {"balance": balance},
+                               "time": {"step": "fixed", "dt": 0.01, "end": 20.0}})
+        m = build_model(case)
+        run_for(m, 20.0)
+        out[balance] = max_speeds(m)[0]
+    assert out["hydrostatic"] < 2e-3
+    assert out["hydrostatic"] < 0.1 * out["none"]
+
+
+def test_reduced_standing_wave_with_the_balance(tmp_path):
+    """The built-in case (reduced Table 1) for two periods with the balanced step: the period
+    within 4% of linear theory and the two walls' first crests equal within 5% of a (the
+    paper's step on the default numerics: 0.726 against 0.414 m)."""
+    from wavetank.output.timeseries import read_csv_series
+    from wavetank.diagnostics import analysis
+
+    T = standing_wave_period(2 * math.pi / 20.0, 5.0)
+    case = load_case(None, ["solver.balance=hydrostatic", f"time.end={round(2.05 * T, 3)}",
+                            "output.fields_interval=0", "output.particles_interval=0",
+                            "output.plots=false", "output.progress=false"])
+    s = Simulation(case, tmp_path).run()
+    assert s["status"] == "completed"
+    assert abs(s["period_measured"] / T - 1) < 0.04
+    cols, data = read_csv_series(tmp_path / "gauges.csv")
+    g = dict(zip(cols, data.T))
+    first = []
+    for key in ("eta_x0", "eta_x20"):
+        tc, ec = analysis.crests(g["t"], g[key])
+        first.append(ec[ec > 0.1][0])
+    assert abs(first[0] - first[1]) < 0.05 * 0.5
+    noise = s["surface_noise"]
+    assert set(noise["eta_rms_m"]) == {f"x{x:g}" for x in (0, 5, 10, 15, 20)}
+    assert all(v is not None and v < 0.01 for v in noise["eta_rms_m"].values())
