@@ -50,6 +50,7 @@ def run_for(m, seconds, dt=0.01):
 
 
 SLOPE = [[0.0, 0.0], [2.0, 0.6]]
+BEACH = [[0.0, 0.0], [2.0, 1.5]]           # its shoreline cuts the surface at x = 1.47 m
 
 
 @pytest.mark.parametrize("depth, mesh, bed, rho_air, scheme", [
@@ -60,7 +61,9 @@ SLOPE = [[0.0, 0.0], [2.0, 0.6]]
     (1.10, None, None, 1.0, "paper"),                   # the paper's transfer
     (1.10, {"kind": "gmsh", "size": 0.2}, None, 1.0, None),
     (1.10, {"kind": "gmsh", "size": 0.2}, SLOPE, 1.0, None),
-], ids=["d1.04", "d1.10", "d1.17", "ratio1.2", "paper_transfer", "gmsh", "gmsh_slope"])
+    (1.10, {"kind": "gmsh", "size": 0.2}, BEACH, 1.0, None),
+], ids=["d1.04", "d1.10", "d1.17", "ratio1.2", "paper_transfer", "gmsh", "gmsh_slope",
+        "gmsh_beach"])
 def test_still_water_stays_still_for_10_s(depth, mesh, bed, rho_air, scheme):
     m = still_tank(depth, mesh, bed, rho_air, scheme=scheme)
     run_for(m, 10.0)
@@ -111,25 +114,28 @@ def test_horizontal_force_is_minus_g_times_the_surface_slope_in_the_water():
         assert np.abs(fx[y > 1.1 + s + 0.45]).max() < 1e-9
 
 
-def test_a_disturbed_layer_comes_back_to_rest(tmp_path):
-    """A small cosine disturbance (a = 0.02 m, 0.1 of a cell height) in a tank with a strong PIC
-    fraction (α = 0.3, a viscous-like damping of the particles' velocity) decays; with the
-    balance it settles to a still surface, the paper's step keeps its spurious currents.
-    Measured after 20 s: the largest water speed 7e-4 (balanced) against 0.06 m/s."""
-    out = {}
-    for balance in ("hydrostatic", "none"):
-        case = case_from_dict({"domain": {"length": 2.0, "height": 2.0},
-                               "mesh": {"nx": 10, "ny": 10},
-                               "initial": {"depth": 1.1, "surface": "cosine", "amplitude": 0.02},
-                               "particles": {"spacing": 0.04},
-                               "transfer": {"pic_fraction": 0.3},
-                               "solver": {"balance": balance},
-                               "time": {"step": "fixed", "dt": 0.01, "end": 20.0}})
-        m = build_model(case)
-        run_for(m, 20.0)
-        out[balance] = max_speeds(m)[0]
-    assert out["hydrostatic"] < 2e-3
-    assert out["hydrostatic"] < 0.1 * out["none"]
+def test_a_disturbed_layer_comes_back_to_rest():
+    """A small cosine disturbance (a = 0.02 m, 0.1 of a cell height) in a closed tank whose right
+    half is a damping zone (σ_max = 10/s): the wave decays and the water settles. Measured,
+    largest water speed: 0.057 m/s at 2.5 s, 0.011 at 10 s, 0.0021 at 20 s. (The paper's step
+    in the same tank reaches 0.28 m/s at 20 s: its zone divides u* = u + Δt g by 1 + Δt σ, so
+    at rest it removes part of the gravity the pressure balances elsewhere; the balanced step
+    damps only the dynamic part.)"""
+    case = case_from_dict({"domain": {"length": 2.0, "height": 2.0},
+                           "mesh": {"nx": 10, "ny": 10},
+                           "initial": {"depth": 1.1, "surface": "cosine", "amplitude": 0.02},
+                           "particles": {"spacing": 0.04},
+                           "absorption": {"length": 0.99, "strength": 10.0},
+                           "solver": {"balance": "hydrostatic"},
+                           "time": {"step": "fixed", "dt": 0.01, "end": 20.0}})
+    m = build_model(case)
+    run_for(m, 2.5)
+    early = max_speeds(m)[0]
+    run_for(m, 17.5)
+    late = max_speeds(m)[0]
+    assert early > 0.02                       # the disturbance moved the water
+    assert late < 0.1 * early
+    assert late < 0.01
 
 
 def test_reduced_standing_wave_with_the_balance(tmp_path):

@@ -176,7 +176,7 @@ def build_model(case: Case, mesh=None) -> Model:
                   switch_mesh=build_mesh(case, "left") if case.mesh.kind == "structured"
                   and case.mesh.diagonal == "switching" else None,
                   switch_steps=case.mesh.switch_steps or SWITCH_STEPS,
-                  balance=case.solver.balance)
+                  balance=case.solver.balance, balance_ghosts=_balance_ghosts(case, mesh))
     if motion is not None:
         wm = case.wavemaker
         if wm.active_absorption:
@@ -203,6 +203,17 @@ def build_model(case: Case, mesh=None) -> Model:
                              "the flume is seeded with the paddle at X = 0: shift the motion")
     model.time = case.time.start
     return model
+
+
+def _balance_ghosts(case: Case, mesh):
+    """solver.balance = "hydrostatic" over a bed: the fixed ghost particles under it."""
+    if case.solver.balance != "hydrostatic" or case.bed is None:
+        return None
+    from .fem.hydrostatic import bed_ghosts
+
+    return bed_ghosts(case.domain.length, case.domain.height, case.particles.spacing,
+                      bed_profile(case), case.initial.depth, case.fluid.rho_water,
+                      case.fluid.rho_air, float(case.domain.height))
 
 
 def _damping(case: Case):

@@ -37,7 +37,7 @@ import numpy as np
 
 from .diagnostics.gauges import paddle_elevation
 from .fem import GradientProjector, PressureSolver, cell_gradient, vertex_mean
-from .fem.hydrostatic import HydrostaticBalance
+from .fem.hydrostatic import HydrostaticBalance, balance_spacing
 from .mesh import MeshError, TriangleMesh
 from .mesh.moving import PistonStretch
 from .particles import Particles
@@ -115,7 +115,7 @@ class Model:
                  rho_water: float = 1000.0, shift_slow_time: float = 0.0,
                  shift_carry_velocity: bool = False, vertex_averaging: str = "area",
                  switch_mesh: TriangleMesh | None = None, switch_steps: int = 50,
-                 balance: str = "none"):
+                 balance: str = "none", balance_ghosts=None):
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
         self.transfer = transfer
@@ -182,8 +182,9 @@ class Model:
             raise ValueError(f"solver.balance = {balance!r}: use 'none' or 'hydrostatic'")
         self.balance = None
         if balance == "hydrostatic":
-            self.balance = HydrostaticBalance(mesh, float(np.sqrt(2.0 * np.median(mesh.areas))),
-                                              float(gravity), float(rho_air), float(rho_water))
+            self.balance = HydrostaticBalance(mesh, balance_spacing(mesh), float(gravity),
+                                              float(rho_air), float(rho_water),
+                                              ghosts=balance_ghosts)
         self._p_dynamic = None        # p_d of the last step (the next solve's first guess)
         if hasattr(transfer, "bind"):
             transfer.bind(self.averager, self.wall_velocity)

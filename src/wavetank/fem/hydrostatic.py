@@ -22,8 +22,11 @@ hats W_j, T_k of half-width ΔX, ΔY. The ratio makes it independent of how many
 columns a node's support holds (walls cut numerator and denominator alike), so level strata
 give the same ρ̂ in every grid column. p_h on the nodes is the trapezoid integral from the top
 (p_h = 0 there: the open top's Dirichlet value, and the closed tank's reference node); nodes
-no particle reaches take the value of the node above (under a bed: water), or ρ_air at the
-top. The cell force is the mean of −(1/ρ̂)∂_x p_h at three interior points of the cell, both
+no particle reaches take the value of the node above, or ρ_air at the top. Under a bed, fixed
+ghost particles on the seeding lattice (still water's density: water below the still level,
+air above) complete the lattice columns the bed cut, so a node whose hats reach under the bed
+reads what a full column would: without them a beach whose shoreline cuts the surface stirred
+at rest (0.77 m/s after 1 s). The cell force is the mean of −(1/ρ̂)∂_x p_h at three interior points of the cell, both
 read bilinearly from the grid, so ∂_x is taken at fixed y on any triangulation. Each point's
 value is capped at the deep water's, |∂_x p_h| / ρ_water on the grid's bottom row: in the band
 the hats smooth the surface over, ∂_x p_h and ρ̂ are both small and their ratio is not (a
@@ -41,10 +44,8 @@ _QUAD = ((2.0 / 3.0, 1.0 / 6.0, 1.0 / 6.0), (1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0),
 
 
 @jit
-def grid_density(pos, rho, x0, dx, nx, y0, dy, ny, rho_top):
-    """ρ̂ on the (nx+1) × (ny+1) nodes: the hat-weighted mean of the particles' ρ."""
-    s_rho = np.zeros((nx + 1, ny + 1))
-    s_one = np.zeros((nx + 1, ny + 1))
+def grid_sums(pos, rho, x0, dx, nx, y0, dy, ny, s_rho, s_one):
+    """Adds the particles' Σ ρ_p W_j T_k and Σ W_j T_k to the node sums (in place)."""
     for p in range(pos.shape[0]):
         rx = (pos[p, 0] - x0) / dx
         i = int(np.floor(rx))
@@ -67,14 +68,31 @@ def grid_density(pos, rho, x0, dx, nx, y0, dy, ny, rho_top):
         s_one[i, k + 1] += w01
         s_rho[i + 1, k + 1] += w11 * r
         s_one[i + 1, k + 1] += w11
-    out = np.empty((nx + 1, ny + 1))
-    for i in range(nx + 1):
+
+
+@jit
+def grid_ratio(s_rho, s_one, rho_top):
+    """ρ̂ = Σ ρ W T / Σ W T on the nodes; a node no particle reaches takes the node above's."""
+    nx1, ny1 = s_rho.shape
+    out = np.empty((nx1, ny1))
+    for i in range(nx1):
         above = rho_top
-        for k in range(ny, -1, -1):
+        for k in range(ny1 - 1, -1, -1):
             if s_one[i, k] > 0.0:
                 above = s_rho[i, k] / s_one[i, k]
             out[i, k] = above
     return out
+
+
+def grid_density(pos, rho, x0, dx, nx, y0, dy, ny, rho_top, ghosts=None):
+    """ρ̂ on the (nx+1) × (ny+1) nodes: the hat-weighted mean of the particles' ρ (and of the
+    ghosts', ``(positions, densities)`` or None)."""
+    s_rho = np.zeros((nx + 1, ny + 1))
+    s_one = np.zeros((nx + 1, ny + 1))
+    grid_sums(pos, rho, x0, dx, nx, y0, dy, ny, s_rho, s_one)
+    if ghosts is not None and len(ghosts[0]):
+        grid_sums(ghosts[0], ghosts[1], x0, dx, nx, y0, dy, ny, s_rho, s_one)
+    return grid_ratio(s_rho, s_one, rho_top)
 
 
 @jit
@@ -137,20 +155,46 @@ def grid_values(field, x0, dx, nx, y0, dy, ny, pts):
     return out
 
 
+def balance_spacing(mesh) -> float:
+    """The grid's node spacing for a mesh: a cell's edge, √(2 A) of the median cell."""
+    return float(np.sqrt(2.0 * np.median(mesh.areas)))
+
+
+def bed_ghosts(length: float, height: float, spacing: float, bed, still_level: float,
+               rho_water: float, rho_air: float, depth_below: float):
+    """Ghost particles under a bed: the seeding lattice's points that the bed removed, within
+    ``depth_below`` of it (the whole depth: a node read beside a steep shoreline lies a slope
+    times a grid cell under the bed), with the still water's density (water below ``still_level``, air
+    above). With them every lattice column is complete, so level strata read the same ρ̂ in
+    every grid column, at the shoreline too; they never move."""
+    from ..particles.seeding import lattice_positions
+
+    pos, _ = lattice_positions(length, height, spacing)
+    zb = bed(pos[:, 0])
+    keep = (pos[:, 1] <= zb + 1e-9 * height) & (pos[:, 1] > zb - depth_below)
+    pos = pos[keep]
+    return pos, np.where(pos[:, 1] < still_level, rho_water, rho_air)
+
+
 class HydrostaticBalance:
     """The hydrostatic part of the split step for one flume.
 
     ``spacing``: the grid's target node spacing (m), about a cell; the grid spans the mesh's
-    current bounding box, so it follows a piston. ``gravity``: g > 0 (m/s²)."""
+    current bounding box, so it follows a piston. ``gravity``: g > 0 (m/s²). ``ghosts``:
+    (positions, densities) of fixed ghost particles under a bed (``bed_ghosts``), or None."""
 
     def __init__(self, mesh, spacing: float, gravity: float, rho_air: float,
-                 rho_water: float = 1000.0):
+                 rho_water: float = 1000.0, ghosts=None):
         if not spacing > 0:
             raise ValueError(f"hydrostatic balance: grid spacing {spacing!r} must be > 0")
         self.spacing = float(spacing)
         self.g = float(gravity)
         self.rho_air = float(rho_air)
         self.rho_heavy = max(float(rho_water), float(rho_air))
+        self.ghosts = None
+        if ghosts is not None and len(ghosts[0]):
+            self.ghosts = (np.ascontiguousarray(ghosts[0], dtype=np.float64),
+                           np.ascontiguousarray(ghosts[1], dtype=np.float64))
         self.quad = np.array(_QUAD)
         self.rho_hat = None
         self.ph = None
@@ -169,7 +213,7 @@ class HydrostaticBalance:
         particles' present density field (the grid follows the mesh's bounding box)."""
         self._grid(mesh)
         self.rho_hat = grid_density(particles.pos, particles.rho, self.x0, self.dx, self.nx,
-                                    self.y0, self.dy, self.ny, self.rho_air)
+                                    self.y0, self.dy, self.ny, self.rho_air, self.ghosts)
         self.ph = hydrostatic_grid(self.rho_hat, self.dy, self.g)
         return horizontal_force(self.ph, self.rho_hat, self.x0, self.dx, self.nx, self.y0,
                                 self.dy, self.ny, mesh.nodes, mesh.triangles, self.quad,
