@@ -64,7 +64,7 @@ FLAP_ABSORBING = ["domain.length=6.0", "mesh.nx=60", "mesh.ny=8", "particles.spa
 @pytest.mark.parametrize("which", ["closed_fixed", "closed_adaptive", "solitary",
                                    "flap_absorbing", "tangential_slow_shift",
                                    "solitary_xpic_shift", "solitary_switching",
-                                   "flap_switching"])
+                                   "flap_switching", "solitary_balanced"])
 def test_restart_continues_bit_for_bit(tmp_path, which):
     # solitary_xpic_shift: the adjoint XPIC transfer, the ρ-weighted Eq. 12 and particle
     # shifting, whose matrix is refactorised as the piston moves the mesh
@@ -87,7 +87,10 @@ def test_restart_continues_bit_for_bit(tmp_path, which):
                   # a flap rebuilds its operators at every move: both triangulations' must be
                   # restored (checkpoint at step 75, the first left at step 50)
                   "flap_switching": ("cases/regular_intermediate.toml", FLAP_ABSORBING + [
-                      "mesh.diagonal=switching", "mesh.switch_steps=50"])}[which]
+                      "mesh.diagonal=switching", "mesh.switch_steps=50"]),
+                  # the well-balanced step: p_d (the next solve's first guess) is carried
+                  "solitary_balanced": (SOLITARY, SOLITARY_SMALL + [
+                      "solver.balance=hydrostatic"])}[which]
     over = over + ["checkpoint.interval=0.3", "checkpoint.keep=10"]
     a = tmp_path / "straight"
     sa = run(path, over, a)

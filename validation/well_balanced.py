@@ -118,6 +118,24 @@ def run_standing(tag, balance, amplitude=0.5, extra=(), end=15.0):
     return r
 
 
+SOLITARY = ["mesh.nx=250", "mesh.ny=10", "particles.spacing=0.01", "time.dt=0.002",
+            "transfer.weighting=mass", *QUIET, "output.profile_times=[]", "time.end=5.4",
+            "gauges.x=[3.0, 5.5]"]
+
+
+def run_solitary(balance, extra=()):
+    """The reduced Table 2 of tests/test_wavemaker.py (H/d = 0.2)."""
+    case = load_case("cases/solitary_flat_h020.toml", [*SOLITARY, f"solver.balance={balance}",
+                                                       *extra])
+    s = Simulation(case, Path("/tmp/well_balanced") / f"solitary_{balance}").run()
+    r = {k: s.get(k) for k in ("height_at_gauges", "celerity_measured", "seconds_per_step",
+                               "surface_noise", "phase_seconds")}
+    from wavetank.waves import exact_celerity
+    r["celerity_exact"] = exact_celerity(case.wavemaker.height, case.initial.depth)
+    print("solitary", balance, json.dumps(r, indent=1), flush=True)
+    return r
+
+
 if __name__ == "__main__":
     which = sys.argv[1:] or ["rest", "default", "linear"]
     OUT.mkdir(exist_ok=True)
@@ -126,10 +144,15 @@ if __name__ == "__main__":
     for w in which:
         if w == "rest":
             results["rest"] = run_rest()
-        elif w in ("default", "linear", "default_paper", "linear_noshift"):
+        elif w == "solitary":
+            results[w] = {b: run_solitary(b) for b in ("none", "hydrostatic")}
+        elif w in ("default", "linear", "default_paper", "linear_noshift", "default_switching",
+                   "linear_switching"):
             amp = 0.5 if w.startswith("default") else 0.2
             extra = {"default_paper": ["transfer.scheme=pic_flip", "particles.shift_time=0",
                                        "solver.projection_weighting=volume"],
-                     "linear_noshift": ["particles.shift_time=0"]}.get(w, [])
+                     "linear_noshift": ["particles.shift_time=0"],
+                     "default_switching": ["mesh.diagonal=switching"],
+                     "linear_switching": ["mesh.diagonal=switching"]}.get(w, [])
             results[w] = {b: run_standing(w, b, amp, extra) for b in ("none", "hydrostatic")}
         path.write_text(json.dumps(results, indent=1))

@@ -561,7 +561,7 @@ class Simulation:
         if model.wavemaker is not None:
             s["wavemaker"] = model.wavemaker.report()
         s.update(diag.breaking_summary())        # cases with a [bed]; {} otherwise
-        s.update(diag.noise.summary())           # since the start (or the restart)
+        s.update(diag.noise.summary(t, eta))     # the air's since the start (or the restart)
         if case.wavemaker is not None and case.wavemaker.motion == "solitary":
             s.update(solitary_metrics(case, model, diag))
         if case.wavemaker is not None and case.wavemaker.motion in ("regular", "irregular"):

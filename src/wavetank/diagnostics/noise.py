@@ -64,26 +64,25 @@ class SurfaceNoise:
     def __init__(self, gauge_x, half_width: float, band: float, window: float):
         self.x = np.asarray(gauge_x, dtype=np.float64)
         self.half_width, self.band, self.window = float(half_width), float(band), float(window)
-        self.t: list[float] = []
-        self.eta: list[np.ndarray] = []
+        self.t: list[float] = []        # the air's samples (since the start or the restart)
         self.air: list[np.ndarray] = []
 
     def sample(self, t: float, particles, eta: np.ndarray, still_level: float) -> None:
         level = np.asarray(eta, dtype=np.float64) + still_level
         self.t.append(float(t))
-        self.eta.append(np.array(eta, dtype=float))
         self.air.append(air_speed_above(particles.pos, particles.vel, particles.phase, self.x,
                                         self.half_width, level, self.band))
 
-    def summary(self) -> dict:
+    def summary(self, t_eta: np.ndarray, eta: np.ndarray) -> dict:
+        """The figures from the gauges' whole record (t_eta, eta (n, n_gauges)) and the air
+        samples taken by this object (from ``air_from_t``: a restart begins them anew)."""
         t = np.array(self.t)
-        eta = np.array(self.eta).reshape(len(t), -1)
         air = np.array(self.air).reshape(len(t), -1)
         keys = [f"x{x:g}" for x in self.x]
         return {"surface_noise": {
             "window_s": self.window, "air_band_m": self.band,
-            "from_t": float(t[0]) if len(t) else None,
-            "eta_rms_m": {k: high_pass_rms(t, eta[:, i], self.window)
+            "air_from_t": float(t[0]) if len(t) else None,
+            "eta_rms_m": {k: high_pass_rms(t_eta, eta[:, i], self.window)
                           for i, k in enumerate(keys)},
             "air_speed_noise_m_s": {k: high_pass_rms(t, air[:, i], self.window)
                                     for i, k in enumerate(keys)},

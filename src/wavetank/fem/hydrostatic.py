@@ -45,29 +45,55 @@ _QUAD = ((2.0 / 3.0, 1.0 / 6.0, 1.0 / 6.0), (1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0),
 
 @jit
 def grid_sums(pos, rho, x0, dx, nx, y0, dy, ny, s_rho, s_one):
-    """Adds the particles' Σ ρ_p W_j T_k and Σ W_j T_k to the node sums (in place)."""
-    for p in range(pos.shape[0]):
-        rx = (pos[p, 0] - x0) / dx
-        i = int(np.floor(rx))
-        i = min(max(i, 0), nx - 1)
-        fx = min(max(rx - i, 0.0), 1.0)
-        ry = (pos[p, 1] - y0) / dy
-        k = int(np.floor(ry))
-        k = min(max(k, 0), ny - 1)
-        fy = min(max(ry - k, 0.0), 1.0)
+    """Adds the particles' Σ ρ_p W_j T_k and Σ W_j T_k to the node sums (in place). The
+    particles come sorted by cell, so runs of them share a grid cell: the eight sums are kept in
+    registers along each run."""
+    idx = 1.0 / dx
+    idy = 1.0 / dy
+    cur_i = -1
+    cur_k = -1
+    a00 = a10 = a01 = a11 = b00 = b10 = b01 = b11 = 0.0
+    n = pos.shape[0]
+    for p in range(n + 1):
+        if p < n:
+            rx = max((pos[p, 0] - x0) * idx, 0.0)
+            i = min(int(rx), nx - 1)
+            fx = min(rx - i, 1.0)
+            ry = max((pos[p, 1] - y0) * idy, 0.0)
+            k = min(int(ry), ny - 1)
+            fy = min(ry - k, 1.0)
+        else:
+            i = -2
+            k = -2
+            fx = fy = 0.0
+        if i != cur_i or k != cur_k:
+            if cur_i >= 0:
+                s_rho[cur_i, cur_k] += a00
+                s_one[cur_i, cur_k] += b00
+                s_rho[cur_i + 1, cur_k] += a10
+                s_one[cur_i + 1, cur_k] += b10
+                s_rho[cur_i, cur_k + 1] += a01
+                s_one[cur_i, cur_k + 1] += b01
+                s_rho[cur_i + 1, cur_k + 1] += a11
+                s_one[cur_i + 1, cur_k + 1] += b11
+            if p == n:
+                break
+            cur_i = i
+            cur_k = k
+            a00 = a10 = a01 = a11 = b00 = b10 = b01 = b11 = 0.0
         r = rho[p]
         w00 = (1.0 - fx) * (1.0 - fy)
         w10 = fx * (1.0 - fy)
         w01 = (1.0 - fx) * fy
         w11 = fx * fy
-        s_rho[i, k] += w00 * r
-        s_one[i, k] += w00
-        s_rho[i + 1, k] += w10 * r
-        s_one[i + 1, k] += w10
-        s_rho[i, k + 1] += w01 * r
-        s_one[i, k + 1] += w01
-        s_rho[i + 1, k + 1] += w11 * r
-        s_one[i + 1, k + 1] += w11
+        a00 += w00 * r
+        b00 += w00
+        a10 += w10 * r
+        b10 += w10
+        a01 += w01 * r
+        b01 += w01
+        a11 += w11 * r
+        b11 += w11
 
 
 @jit
