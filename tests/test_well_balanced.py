@@ -16,7 +16,7 @@ import pytest
 from wavetank import Simulation, build_model
 from wavetank.case import case_from_dict, load_case
 from wavetank.diagnostics.analysis import standing_wave_period
-from wavetank.fem.hydrostatic import HydrostaticBalance
+from wavetank.fem.hydrostatic import BAND_CAP, HydrostaticBalance
 from wavetank.particles import WATER
 
 
@@ -93,7 +93,7 @@ def test_still_water_stays_still_for_50_s():
 def test_horizontal_force_is_minus_g_times_the_surface_slope_in_the_water():
     """The grid's −(1/ρ̂)∂x p_h under a tilted surface η = d + s (x − L/2) is −g s (ρw − ρa)/ρw
     in the water well below the surface, for any triangulation (here a gmsh mesh), 0 in the
-    air, and nowhere larger than the water's (the cap in the band above the surface).
+    air, and in the band above the surface nowhere above the cap (4 times the water's).
     Measured: the deep mean −g s × 0.999 to 1e-15 (s = 0.1), 0.9987 (s = 0.2)."""
     from wavetank.build import build_mesh
     from wavetank.particles import seed_two_phase
@@ -110,7 +110,7 @@ def test_horizontal_force_is_minus_g_times_the_surface_slope_in_the_water():
         fx = bal.force(parts, mesh)
         deep = (y < 0.7) & (x > 0.3) & (x < 1.7)
         assert fx[deep].mean() == pytest.approx(-9.81 * s * 0.999, rel=0.01)
-        assert np.abs(fx).max() < 1.2 * 9.81 * s
+        assert np.abs(fx).max() < 1.1 * BAND_CAP * 9.81 * s
         assert np.abs(fx[y > 1.1 + s + 0.45]).max() < 1e-9
 
 

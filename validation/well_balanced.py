@@ -10,7 +10,9 @@ Runs (reduced, each a few minutes on one core) and writes validation/results/wel
   period and the amplitude of the fit at mid-tank, the crests at the walls, the gauge
   residual (RMS of η at the walls minus the linear standing wave fitted to them, over a).
 
-Usage: python validation/well_balanced.py [rest|default|linear ...] (default: all)
+Usage: python validation/well_balanced.py [rest|default|linear|linear_noshift|default_switching|
+solitary ...] [--only hydrostatic] (default: rest default linear; --only re-runs one variant
+and keeps the stored other)
 """
 from __future__ import annotations
 
@@ -137,7 +139,14 @@ def run_solitary(balance, extra=()):
 
 
 if __name__ == "__main__":
-    which = sys.argv[1:] or ["rest", "default", "linear"]
+    args = sys.argv[1:]
+    only = None
+    if "--only" in args:
+        i = args.index("--only")
+        only = args[i + 1]
+        del args[i:i + 2]
+    which = args or ["rest", "default", "linear"]
+    variants = (only,) if only else ("none", "hydrostatic")
     OUT.mkdir(exist_ok=True)
     path = OUT / "well_balanced.json"
     results = json.loads(path.read_text()) if path.exists() else {}
@@ -145,7 +154,7 @@ if __name__ == "__main__":
         if w == "rest":
             results["rest"] = run_rest()
         elif w == "solitary":
-            results[w] = {b: run_solitary(b) for b in ("none", "hydrostatic")}
+            results.setdefault(w, {}).update({b: run_solitary(b) for b in variants})
         elif w in ("default", "linear", "default_paper", "linear_noshift", "default_switching",
                    "linear_switching"):
             amp = 0.5 if w.startswith("default") else 0.2
@@ -154,5 +163,9 @@ if __name__ == "__main__":
                      "linear_noshift": ["particles.shift_time=0"],
                      "default_switching": ["mesh.diagonal=switching"],
                      "linear_switching": ["mesh.diagonal=switching"]}.get(w, [])
-            results[w] = {b: run_standing(w, b, amp, extra) for b in ("none", "hydrostatic")}
-        path.write_text(json.dumps(results, indent=1))
+            results.setdefault(w, {}).update({b: run_standing(w, b, amp, extra)
+                                              for b in variants})
+        path = OUT / "well_balanced.json"          # re-read: another invocation may have run
+        stored = json.loads(path.read_text()) if path.exists() else {}
+        stored[w] = results[w]
+        path.write_text(json.dumps(stored, indent=1))

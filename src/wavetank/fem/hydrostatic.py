@@ -26,17 +26,26 @@ no particle reaches take the value of the node above, or ρ_air at the top. Unde
 ghost particles on the seeding lattice (still water's density: water below the still level,
 air above) complete the lattice columns the bed cut, so a node whose hats reach under the bed
 reads what a full column would: without them a beach whose shoreline cuts the surface stirred
-at rest (0.77 m/s after 1 s). The cell force is the mean of −(1/ρ̂)∂_x p_h at three interior points of the cell, both
-read bilinearly from the grid, so ∂_x is taken at fixed y on any triangulation. Each point's
-value is capped at the deep water's, |∂_x p_h| / ρ_water on the grid's bottom row: in the band
-the hats smooth the surface over, ∂_x p_h and ρ̂ are both small and their ratio is not (a
-tilted surface of slope 0.2 gave the air there 5 g × slope without the cap).
+at rest (0.77 m/s after 1 s).
+
+The cell force is the mean of −(1/ρ̂)∂_x p_h at three interior points of the cell, both read
+bilinearly from the grid, so ∂_x is taken at fixed y on any triangulation. Each point's value
+is capped at BAND_CAP = 4 times the deep water's, |∂_x p_h| / ρ_water on the grid's
+bottom row: in the band the hats smooth the surface over, ∂_x p_h and ρ̂ are both small and
+their ratio is ill-conditioned (a hat's tail does not translate with the surface: a tilted
+surface of slope 0.2 gave the air there 5 g × slope). The cap is a limiter, above what the
+measured waves need: on the linear standing wave (docs/development/well-balanced.md) a cap at
+1× the deep value lengthened the period by 0.35% over no cap and cost 5% of the energy in 4
+periods more; 2× 0.11%; 4× 0.04% and 2% of the energy.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..jit import jit
+
+# the cap on the band's accelerations, in units of the deep water's |∂x p_h| / ρ_water
+BAND_CAP = 4.0
 
 # the cell's quadrature points, in barycentric coordinates (a degree-2 rule)
 _QUAD = ((2.0 / 3.0, 1.0 / 6.0, 1.0 / 6.0), (1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0),
@@ -133,22 +142,15 @@ def hydrostatic_grid(rho_hat, dy, g):
 
 
 @jit
-def horizontal_force(ph, rho_hat, x0, dx, nx, y0, dy, ny, nodes, triangles, quad, rho_heavy,
-                     by_mass):
-    """Per cell: the horizontal hydrostatic acceleration from −∂_x p_h and ρ̂ at the cell's
-    quadrature points. ``by_mass``: the cell's force over its mass, −Σ ∂_x p_h / Σ ρ̂ (the
-    P0 velocity is the cell's momentum over its mass), capped at the mean of the points'
-    caps; else the mean of the points' −∂_x p_h / ρ̂, each capped. The cap: |∂_x p_h| /
-    ρ_heavy on the grid's bottom row (the column pair's deep water)."""
+def horizontal_force(ph, rho_hat, x0, dx, nx, y0, dy, ny, nodes, triangles, quad, cap_density):
+    """Per cell: the mean over the cell's quadrature points of −(1/ρ̂) ∂_x p_h, each capped at
+    |∂_x p_h| / ``cap_density`` on the grid's bottom row (the column pair's deep water)."""
     nc = triangles.shape[0]
     out = np.zeros(nc)
     nq = quad.shape[0]
     for c in range(nc):
         a, b, d = triangles[c, 0], triangles[c, 1], triangles[c, 2]
         acc = 0.0
-        force = 0.0
-        mass = 0.0
-        caps = 0.0
         for q in range(nq):
             x = quad[q, 0] * nodes[a, 0] + quad[q, 1] * nodes[b, 0] + quad[q, 2] * nodes[d, 0]
             y = quad[q, 0] * nodes[a, 1] + quad[q, 1] * nodes[b, 1] + quad[q, 2] * nodes[d, 1]
@@ -162,19 +164,9 @@ def horizontal_force(ph, rho_hat, x0, dx, nx, y0, dy, ny, nodes, triangles, quad
                    + fy * (ph[i + 1, k + 1] - ph[i, k + 1])) / dx
             r = ((1.0 - fx) * (1.0 - fy) * rho_hat[i, k] + fx * (1.0 - fy) * rho_hat[i + 1, k]
                  + (1.0 - fx) * fy * rho_hat[i, k + 1] + fx * fy * rho_hat[i + 1, k + 1])
-            # no fluid accelerates faster than the heavy fluid at the column's foot: in the
-            # smoothed band above the surface ∂x p_h and ρ̂ are both small and their ratio is
-            # not (the hats' tails do not translate with the surface)
-            cap = abs(ph[i + 1, 0] - ph[i, 0]) / (dx * rho_heavy)
+            cap = abs(ph[i + 1, 0] - ph[i, 0]) / (dx * cap_density)
             acc += min(max(-dpx / r, -cap), cap)
-            force -= dpx
-            mass += r
-            caps += cap
-        if by_mass:
-            caps /= nq
-            out[c] = min(max(force / mass, -caps), caps)
-        else:
-            out[c] = acc / nq
+        out[c] = acc / nq
     return out
 
 
@@ -230,7 +222,6 @@ class HydrostaticBalance:
         self.g = float(gravity)
         self.rho_air = float(rho_air)
         self.rho_heavy = max(float(rho_water), float(rho_air))
-        self.by_mass = False
         self.ghosts = None
         if ghosts is not None and len(ghosts[0]):
             self.ghosts = (np.ascontiguousarray(ghosts[0], dtype=np.float64),
@@ -257,7 +248,7 @@ class HydrostaticBalance:
         self.ph = hydrostatic_grid(self.rho_hat, self.dy, self.g)
         return horizontal_force(self.ph, self.rho_hat, self.x0, self.dx, self.nx, self.y0,
                                 self.dy, self.ny, mesh.nodes, mesh.triangles, self.quad,
-                                self.rho_heavy, self.by_mass)
+                                self.rho_heavy / BAND_CAP)
 
     def pressure_at(self, points: np.ndarray) -> np.ndarray:
         """p_h of the last ``force`` call at points (n, 2), e.g. the mesh nodes."""
