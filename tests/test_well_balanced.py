@@ -162,3 +162,21 @@ def test_reduced_standing_wave_with_the_balance(tmp_path):
     noise = s["surface_noise"]
     assert set(noise["eta_rms_m"]) == {f"x{x:g}" for x in (0, 5, 10, 15, 20)}
     assert all(v is not None and v < 0.01 for v in noise["eta_rms_m"].values())
+
+
+def test_noise_figure_reads_the_jitter_not_the_wave():
+    """summary.json's surface noise: the RMS of η minus its 0.5 s cubic low-pass. A 3.7 s
+    sinusoid of 0.5 m alone reads under 0.1% of its amplitude (measured 0.05 mm); with white
+    noise of 2 mm RMS added, the figure is that noise less the part the low-pass keeps
+    (measured 1.80 mm)."""
+    from wavetank.diagnostics.noise import SurfaceNoise, high_pass_rms
+
+    t = np.arange(0.0, 15.0, 0.025)
+    wave = 0.5 * np.cos(2 * np.pi * t / 3.7)
+    assert high_pass_rms(t, wave, 0.5) < 5e-4
+    jitter = np.random.default_rng(1).normal(0.0, 0.002, t.size)
+    r = high_pass_rms(t, wave + jitter, 0.5)
+    assert 0.0015 < r < 0.002
+    assert high_pass_rms(t[:20], wave[:20], 0.5) is None        # shorter than two windows
+    empty = SurfaceNoise([], 0.1, 0.2, 0.5).summary(t, np.zeros((t.size, 0)))
+    assert empty["surface_noise"]["eta_rms_m"] == {}

@@ -77,7 +77,8 @@ class SurfaceNoise:
         """The figures from the gauges' whole record (t_eta, eta (n, n_gauges)) and the air
         samples taken by this object (from ``air_from_t``: a restart begins them anew)."""
         t = np.array(self.t)
-        air = np.array(self.air).reshape(len(t), -1)
+        air = np.array(self.air, dtype=float).reshape(len(t), len(self.x))
+        eta = np.asarray(eta, dtype=float).reshape(len(t_eta), len(self.x))
         keys = [f"x{x:g}" for x in self.x]
         return {"surface_noise": {
             "window_s": self.window, "air_band_m": self.band,
