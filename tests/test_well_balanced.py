@@ -180,3 +180,20 @@ def test_noise_figure_reads_the_jitter_not_the_wave():
     assert high_pass_rms(t[:20], wave[:20], 0.5) is None        # shorter than two windows
     empty = SurfaceNoise([], 0.1, 0.2, 0.5).summary(t, np.zeros((t.size, 0)))
     assert empty["surface_noise"]["eta_rms_m"] == {}
+
+
+def test_air_speed_above_the_surface_matches_its_obvious_twin():
+    from wavetank.diagnostics.noise import air_speed_above
+    from wavetank.particles.state import AIR
+
+    rng = np.random.default_rng(0)
+    pos = rng.random((5000, 2)) * [20.0, 10.0]
+    vel = rng.normal(size=(5000, 2))
+    phase = np.where(pos[:, 1] > 5.0, AIR, WATER).astype(np.int8)
+    xg = np.array([20.0, 0.0, 10.0, 5.0, 5.1])          # unsorted, overlapping strips
+    level = np.array([5.0, 5.2, 4.9, 5.0, 5.3])
+    got = air_speed_above(pos, vel, phase, xg, 0.2, level, 1.0)
+    for g in range(len(xg)):
+        m = ((phase == AIR) & (np.abs(pos[:, 0] - xg[g]) < 0.2) & (pos[:, 1] > level[g])
+             & (pos[:, 1] < level[g] + 1.0))
+        assert got[g] == pytest.approx(np.linalg.norm(vel[m], axis=1).mean(), rel=1e-12)

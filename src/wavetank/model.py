@@ -9,7 +9,10 @@ t^{n+1} is this fixed sequence (DESIGN §1):
 2. to_mesh     P0 projection of ρ and u (Eqs. 4–5); empty cells take their neighbours' mean
 2b. shift      with particles.shift_time: from the particles' P1 density excess, a displacement
                that spreads crowded particles out (particles/shifting.py); applied in step 9
-3. u*          u* = u^n + Δt g (Eq. 7)
+3. u*          u* = u^n + Δt g (Eq. 7); with solver.balance = "hydrostatic" the pressure
+               is split, p = p_h + p_d, p_h = g ∫_y^top ρ̂ dy' from the particles' density on
+               a grid (fem/hydrostatic.py): u* = u^n + Δt (−(1/ρ̂) ∂x p_h at fixed y, 0), and
+               steps 4–6 solve for and project p_d (p_h + p_d is the pressure written out)
 4. pressure    Δt ∫ (1/ρ)∇p·∇q = ∫ u*·∇q − ∮ h·n q, P1, p = 0 on Dirichlet nodes (Eq. 8)
 5. project     r = L2 projection of (1/ρ)∇p onto continuous P1 (Eq. 12; ρ-weighted with
                solver.projection_weighting = "mass"), or r = (1/ρ)∇p if off

@@ -22,18 +22,24 @@ NOISE_WINDOW = 0.5    # s: the low-pass window of the noise figures in summary.j
 @jit
 def air_speed_above(pos, vel, phase, xg, half_width, level, band):
     """Mean |u| of the air particles with |x − x_g| < half_width and level < y < level + band,
-    per gauge (0 where there are none)."""
+    per gauge (0 where there are none). Each particle visits only the gauges whose strip holds
+    it (the gauges sorted by x)."""
     ng = xg.shape[0]
+    order = np.argsort(xg)
+    xs = xg[order]
     s = np.zeros(ng)
     n = np.zeros(ng)
     for p in range(pos.shape[0]):
         if phase[p] != AIR:
             continue
         x, y = pos[p, 0], pos[p, 1]
-        for g in range(ng):
-            if abs(x - xg[g]) < half_width and level[g] < y < level[g] + band:
+        j = np.searchsorted(xs, x - half_width)
+        while j < ng and xs[j] < x + half_width:
+            g = order[j]
+            if level[g] < y < level[g] + band:
                 s[g] += np.sqrt(vel[p, 0] ** 2 + vel[p, 1] ** 2)
                 n[g] += 1.0
+            j += 1
     for g in range(ng):
         if n[g] > 0:
             s[g] /= n[g]
