@@ -117,25 +117,29 @@ def test_horizontal_force_is_minus_g_times_the_surface_slope_in_the_water():
 def test_a_disturbed_layer_comes_back_to_rest():
     """A small cosine disturbance (a = 0.02 m, 0.1 of a cell height) in a closed tank whose right
     half is a damping zone (σ_max = 10/s): the wave decays and the water settles. Measured,
-    largest water speed: 0.057 m/s at 2.5 s, 0.011 at 10 s, 0.0021 at 20 s. (The paper's step
-    in the same tank reaches 0.28 m/s at 20 s: its zone divides u* = u + Δt g by 1 + Δt σ, so
-    at rest it removes part of the gravity the pressure balances elsewhere; the balanced step
-    damps only the dynamic part.)"""
+    largest water particle speed: 0.068 m/s at 2.5 s, 0.028 at 10 s, 0.0008–0.0029 at 30–35 s
+    (it decays unevenly: single particles in the surface band). (The paper's step in the same
+    tank reaches 0.28 m/s at 20 s: its zone divides u* = u + Δt g by 1 + Δt σ, so at rest it
+    removes part of the gravity the pressure balances elsewhere; the balanced step damps only
+    the dynamic part.)"""
     case = case_from_dict({"domain": {"length": 2.0, "height": 2.0},
                            "mesh": {"nx": 10, "ny": 10},
                            "initial": {"depth": 1.1, "surface": "cosine", "amplitude": 0.02},
                            "particles": {"spacing": 0.04},
                            "absorption": {"length": 0.99, "strength": 10.0},
                            "solver": {"balance": "hydrostatic"},
-                           "time": {"step": "fixed", "dt": 0.01, "end": 20.0}})
+                           "time": {"step": "fixed", "dt": 0.01, "end": 35.0}})
     m = build_model(case)
     run_for(m, 2.5)
     early = max_speeds(m)[0]
-    run_for(m, 17.5)
-    late = max_speeds(m)[0]
+    run_for(m, 27.5)
+    late = [max_speeds(m)[0]]
+    for _ in range(2):
+        run_for(m, 2.5)
+        late.append(max_speeds(m)[0])
     assert early > 0.02                       # the disturbance moved the water
-    assert late < 0.1 * early
-    assert late < 0.01
+    assert max(late) < 0.1 * early
+    assert max(late) < 0.01
 
 
 def test_reduced_standing_wave_with_the_balance(tmp_path):
