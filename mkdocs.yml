@@ -58,6 +58,7 @@ nav:
       - development/defaults-measured.md
       - development/case-history.md
       - development/benchmarks.md
+      - development/well-balanced.md
       - development/architecture.md
 validation:
   nav:

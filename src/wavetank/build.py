@@ -13,6 +13,7 @@ from .fem import GradientProjector, PressureSolver
 from .mesh.moving import PaddleMeshMotion
 from .model import Boundaries, MeshOperators, Model, StepOptions
 from .particles import seed_two_phase
+from .particles.seeding import lattice_positions
 from .particles.shifting import ParticleShifter
 from .transfer import VertexAverager, make_transfer
 from .waves.paddle_law import hinge_depth, hinge_fraction, motion_from_case, still_depth_at_paddle
@@ -147,9 +148,12 @@ def build_mesh_motion(case: Case, mesh) -> PaddleMeshMotion | None:
     return PaddleMeshMotion(mesh, zone_length=wm.zone_length, **hinge)
 
 
-def build_operators(case: Case, mesh, bc: Boundaries, particle_area: float) -> MeshOperators:
+def build_operators(case: Case, mesh, bc: Boundaries, particle_area: float,
+                    particles=None) -> MeshOperators:
     """One triangulation's operators: pressure solver, gradient projector, vertex averaging,
-    the particle shifter (``particles.shift_time`` > 0) and the mesh motion."""
+    the particle shifter (``particles.shift_time`` > 0) and the mesh motion. With
+    ``solver.balance = "hydrostatic"`` the shifter's target is the seeded ``particles``' own
+    counts, so it does not move particles that nothing else moves."""
     s, p = case.solver, case.particles
     ps = PressureSolver(mesh, bc.dirichlet, refactor_every=s.refactor_every,
                         method=s.pressure_method,
@@ -159,7 +163,8 @@ def build_operators(case: Case, mesh, bc: Boundaries, particle_area: float) -> M
     if p.shift_time > 0.0:
         sh = ParticleShifter(mesh, bc.dirichlet, bc.is_open, particle_area, p.shift_time, av,
                              method=s.pressure_method, surface=p.shift_surface,
-                             slow_time=p.shift_slow_time)
+                             slow_time=p.shift_slow_time,
+                             reference=particles if s.balance == "hydrostatic" else None)
     return MeshOperators(mesh, ps, GradientProjector(mesh, ps.pattern, ordering=ps.ordering),
                          av, sh, build_mesh_motion(case, mesh))
 
@@ -194,7 +199,7 @@ def build_model(case: Case, mesh=None) -> Model:
     meshes = [mesh]
     if case.mesh.kind == "structured" and case.mesh.diagonal == "switching":
         meshes.append(build_mesh(case, "left"))
-    operators = [build_operators(case, m, bc, particles.area) for m in meshes]
+    operators = [build_operators(case, m, bc, particles.area, particles) for m in meshes]
     reseed = None
     if bc.is_open.any() and case.reseed.enabled:
         r = case.reseed
@@ -209,11 +214,43 @@ def build_model(case: Case, mesh=None) -> Model:
     wavemaker = build_wavemaker(case, mesh)
     model = Model(operators, particles, transfer, gravity=case.fluid.gravity,
                   rho_water=case.fluid.rho_water, rho_air=case.fluid.rho_air, boundaries=bc,
-                  options=options, wavemaker=wavemaker, reseed=reseed, damping=_damping(case))
+                  options=options, wavemaker=wavemaker, reseed=reseed, damping=_damping(case),
+                  balance=build_balance(case, mesh))
     if wavemaker is not None:
         _check_paddle_range(case, model)
     model.time = case.time.start
     return model
+
+
+def build_balance(case: Case, mesh):
+    """solver.balance = "hydrostatic": the split p = p_h + p_d (fem/hydrostatic.py), with the
+    fixed ghost particles under a bed that complete the lattice's columns; else None."""
+    if case.solver.balance != "hydrostatic":
+        return None
+    from .fem.hydrostatic import HydrostaticBalance, balance_spacing
+
+    f = case.fluid
+    ghosts = None
+    if case.bed is not None:
+        ghosts = _bed_ghosts(case.domain.length, case.domain.height, case.particles.spacing,
+                            bed_profile(case), case.initial.depth, f.rho_water, f.rho_air,
+                            float(case.domain.height))
+    return HydrostaticBalance(mesh, balance_spacing(mesh), float(f.gravity), float(f.rho_air),
+                              float(f.rho_water), ghosts=ghosts)
+
+
+def _bed_ghosts(length: float, height: float, spacing: float, bed, still_level: float,
+               rho_water: float, rho_air: float, depth_below: float):
+    """Ghost particles under a bed: the seeding lattice's points that the bed removed, within
+    ``depth_below`` of it (the whole depth: a node read beside a steep shoreline lies a slope
+    times a grid cell under the bed), with the still water's density (water below ``still_level``, air
+    above). With them every lattice column is complete, so level strata read the same ρ̂ in
+    every grid column, at the shoreline too; they never move."""
+    pos, _ = lattice_positions(length, height, spacing)
+    zb = bed(pos[:, 0])
+    keep = (pos[:, 1] <= zb + 1e-9 * height) & (pos[:, 1] > zb - depth_below)
+    pos = pos[keep]
+    return pos, np.where(pos[:, 1] < still_level, rho_water, rho_air)
 
 
 def _check_paddle_range(case: Case, model: Model) -> None:

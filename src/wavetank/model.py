@@ -9,7 +9,10 @@ t^{n+1} is this fixed sequence (DESIGN §1):
 2. to_mesh     P0 projection of ρ and u (Eqs. 4–5); empty cells take their neighbours' mean
 2b. shift      with particles.shift_time: from the particles' P1 density excess, a displacement
                that spreads crowded particles out (particles/shifting.py); applied in step 9
-3. u*          u* = u^n + Δt g (Eq. 7)
+3. u*          u* = u^n + Δt g (Eq. 7); with solver.balance = "hydrostatic" the pressure
+               is split, p = p_h + p_d, p_h = g ∫_y^top ρ̂ dy' from the particles' density on
+               a grid (fem/hydrostatic.py): u* = u^n + Δt (−(1/ρ̂) ∂x p_h at fixed y, 0), and
+               steps 4–6 solve for and project p_d (p_h + p_d is the pressure written out)
 4. pressure    Δt ∫ (1/ρ)∇p·∇q = ∫ u*·∇q − ∮ h·n q, P1, p = 0 on Dirichlet nodes (Eq. 8)
 5. project     r = L2 projection of (1/ρ)∇p onto continuous P1 (Eq. 12; ρ-weighted with
                solver.projection_weighting = "mass"), or r = (1/ρ)∇p if off
@@ -134,7 +137,7 @@ class Model:
     def __init__(self, operators: Sequence[MeshOperators], particles: Particles, transfer, *,
                  gravity: float, rho_water: float, rho_air: float, boundaries: Boundaries,
                  options: StepOptions = StepOptions(), wavemaker: Wavemaker | None = None,
-                 reseed=None, damping=None):
+                 reseed=None, damping=None, balance=None):
         self.particles = particles
         self.gravity = np.array([0.0, -float(gravity)])
         self.transfer = transfer
@@ -166,6 +169,9 @@ class Model:
                 raise ValueError("the switching mesh must have the same nodes, boundary edges "
                                  "and number of cells as the first one")
         self._active = 0
+        # solver.balance = "hydrostatic": the split p = p_h + p_d (fem/hydrostatic.py), or None
+        self.balance = balance
+        self._p_dynamic = None        # p_d of the last step (the next solve's first guess)
         transfer.bind(self.averager, self.wall_velocity)
         self.damping = damping           # None or (x_start, x_end, σ_max): the far-end zone
         self.rho_air = float(rho_air)
@@ -347,12 +353,21 @@ class Model:
         vu_old = self.averager(f.u, self.wall_velocity, vrho)
         self.set_wall_velocity(self.time + dt)
         # 3. intermediate velocity (Eq. 7), damped in the absorption zone (implicitly)
-        ustar = f.u + dt * self.gravity
+        if self.balance is None:
+            ustar = f.u + dt * self.gravity
+        else:
+            # ---- solver.balance = "hydrostatic": gravity less the hydrostatic pressure's
+            # vertical gradient is 0 exactly; its horizontal gradient at fixed y stays
+            ustar = f.u.copy()
+            ustar[:, 0] += dt * self.balance.force(parts, mesh)
+            t0 = tm.add("balance", t0)
         sigma = self.damping_rate()
         if sigma is not None:
             ustar /= (1.0 + dt * sigma)[:, None]
         # 4. pressure (Eq. 8); h·n = 0 on fixed walls, the paddle's velocity on the piston
-        p = self.pressure_solver.solve(f.rho, ustar, dt, self.piston_flux(), p0=self.last.pressure,
+        p = self.pressure_solver.solve(f.rho, ustar, dt, self.piston_flux(),
+                                       p0=self.last.pressure if self.balance is None
+                                       else self._p_dynamic,
                                        source=self.volume_source(f))
         t0 = tm.add("pressure", t0)
         # 5.–6. gradient (projected, Eq. 12) and correction (Eq. 13)
@@ -399,6 +414,9 @@ class Model:
             self.created[AIR] += added
             self.removed[AIR] += dropped
             tm.add("reseed", t0)
+        if self.balance is not None:       # ---- the total pressure for output: p_h + p_d
+            self._p_dynamic = p
+            p = p + self.balance.pressure_at(mesh.nodes)
         self.last = StepState(pressure=p, cell_u=u_new, cell_rho=f.rho, n_empty=f.n_empty)
         self.n_steps += 1
         self.time += dt
@@ -434,6 +452,8 @@ class Model:
             v = getattr(self.last, k)
             if v is not None:
                 arrays[f"last_{k}"] = v
+        if self._p_dynamic is not None:
+            arrays["last_pressure_dynamic"] = self._p_dynamic
         meta = {"time": self.time, "n_steps": self.n_steps,
                 "particle_area": p.area, "n_empty": self.last.n_empty,
                 "created": {str(k): v for k, v in self.created.items()},
@@ -505,6 +525,7 @@ class Model:
         self.last = StepState(**{k: arrays.get(f"last_{k}") for k in ("pressure", "cell_u",
                                                                       "cell_rho")},
                               n_empty=int(meta["n_empty"]))
+        self._p_dynamic = arrays.get("last_pressure_dynamic")
         self.time = float(meta["time"])
         self.n_steps = int(meta["n_steps"])
         self.created = {int(k): int(v) for k, v in meta["created"].items()}

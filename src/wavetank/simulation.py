@@ -356,6 +356,8 @@ class Simulation:
         s["particles_removed"] = {names[k]: v for k, v in model.removed.items()}
         if model.wavemaker is not None:
             s["wavemaker"] = model.wavemaker.report()
+        gauges = next(w for w in self.writers if w.name == "gauges")
+        s.update(gauges.noise.summary(rec.t, rec.eta))   # the air's since the start or restart
         return s
 
     def _plots(self, rec: RunRecord, summary: dict) -> dict:

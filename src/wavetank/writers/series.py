@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..diagnostics.noise import NOISE_WINDOW, SurfaceNoise
 from ..diagnostics.energy import water_energy
 from ..diagnostics.gauges import surface_elevation, surface_profile, surface_volume
 from ..output.timeseries import CsvSeries
@@ -100,6 +101,10 @@ class GaugeWriter(Writer):
         self.case, self.ref = sim.case, sim.reference
         cols = ["t"] + [f"eta_x{x:g}" for x in self.ref.gauge_x]
         path = sim.out / "gauges.csv"
+        # free-surface noise (summary.json): η and the air's speed within two cells above it
+        self.noise = SurfaceNoise(self.ref.gauge_x, self.ref.gauge_half_width,
+                                  window=NOISE_WINDOW, band=2.0 * float(
+                                      np.median(np.sqrt(2.0 * sim.model.mesh.areas))))
         if resume is not None:
             arrays, _ = resume
             until = sim.resume_until
@@ -126,6 +131,7 @@ class GaugeWriter(Writer):
         self.rows_t.append(model.time)
         self.rows_eta.append(eta)
         self.csv.append([model.time, *eta])
+        self.noise.sample(model.time, model.particles, eta, ref.still_depth)
 
     def finish(self, model, clock) -> None:
         if not self.rows_t or abs(self.rows_t[-1] - model.time) > clock.tol:
