@@ -357,7 +357,7 @@ class Simulation:
         if model.wavemaker is not None:
             s["wavemaker"] = model.wavemaker.report()
         gauges = next(w for w in self.writers if w.name == "gauges")
-        s.update(gauges.noise.summary(rec.t, rec.eta))   # the air's since the start or restart
+        s.update(gauges.noise.summary(*gauges.arrays()))  # the air's since the start or restart
         return s
 
     def _plots(self, rec: RunRecord, summary: dict) -> dict:
