@@ -5,8 +5,12 @@
 motion) from its ``case.toml`` and ``gauges.csv``, prints the main figures and writes all of
 them to ``RUN_DIR/wave_trains.json`` (``summary.json`` is left as the run wrote it).
 
-Bad input exits with status 2 and one message (no traceback); a run that blows up exits with
-status 1 after writing ``summary.json`` with ``"status": "failed"``.
+Bad input exits with status 2 and one message (no traceback); so does an output folder that
+is taken (another run's files there: ``--overwrite`` moves them aside; another run writing
+there now: its PID is named; a stale lock: ``--take-over-lock``). A run that blows up, or that
+an I/O error stops (a full disk), exits with status 1 after writing ``summary.json`` with
+``"status": "failed"`` where space allows, naming the file and the restart command; a run
+stopped by a signal exits with 130.
 """
 from __future__ import annotations
 
@@ -27,7 +31,13 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.add_argument("--restart", metavar="DIR", help="continue the run from the newest checkpoint "
                    "in DIR (a run's output folder) or from one checkpoint file; with no CASE, "
-                   "the case saved in DIR is used; outputs go on in DIR unless --out is given")
+                   "the case saved in DIR is used; outputs go on in DIR unless --out is given "
+                   "(a new folder, started with DIR's time series; DIR is left as it is)")
+    r.add_argument("--overwrite", action="store_true", help="the output folder may hold an "
+                   "earlier run: its files are moved aside to <out>.old-<time> (nothing is "
+                   "deleted)")
+    r.add_argument("--take-over-lock", action="store_true", help="take over a stale lock "
+                   "(<out>/.wavetank.lock of a process that is no longer running)")
     s = sub.add_parser("show", help="print the resolved case (defaults filled in) and exit")
     s.add_argument("case", nargs="?")
     s.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
@@ -111,12 +121,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(case, args) -> int:
-    from .build import build_model
-    from .mesh import MeshError
-    from .model import BlowUpError
-    from .simulation import Simulation
-
-    from .output.checkpoint import CheckpointError
+    from .output.checkpoint import CheckpointError, latest_checkpoint
+    from .output.run_folder import RunFolder, RunFolderError
 
     if args.out:
         out = Path(args.out)
@@ -125,11 +131,42 @@ def _run(case, args) -> int:
         out = r.parent.parent if r.is_file() else (r.parent if r.name == "checkpoints" else r)
     else:
         out = Path("runs") / case.run.name
+    # the folder is claimed before the model is built, so a second run refuses at once
+    try:
+        same = True
+        if args.restart:
+            ck = latest_checkpoint(args.restart).resolve()
+            src = ck.parent.parent if ck.parent.name == "checkpoints" else ck.parent
+            same = src == out.resolve()
+        folder = RunFolder.claim(out, restart=bool(args.restart) and same,
+                                 overwrite=args.overwrite, take_over=args.take_over_lock)
+    except CheckpointError as err:
+        print(f"wavetank: cannot restart: {err}", file=sys.stderr)
+        return 2
+    except RunFolderError as err:
+        print(f"wavetank: {err}", file=sys.stderr)
+        return 2
+    try:
+        return _run_claimed(case, args, out, folder)
+    finally:
+        folder.release()
+
+
+def _run_claimed(case, args, out, folder) -> int:
+    from .build import build_model
+    from .mesh import MeshError
+    from .model import BlowUpError
+    from .simulation import Simulation
+    from .output.checkpoint import CheckpointError
+    from .output.files import OutputError
+
+    for note in folder.notes:
+        print(f"wavetank: {note}", file=sys.stderr)
     try:
         model = build_model(case)
         sim = Simulation(case, out, model=model,
                          progress=not args.no_progress and case.output.progress,
-                         restart=args.restart)
+                         restart=args.restart, folder=folder)
     except CheckpointError as err:
         print(f"wavetank: cannot restart: {err}", file=sys.stderr)
         return 2
@@ -148,9 +185,13 @@ def _run(case, args) -> int:
                                         for k, v in rep.items()), file=sys.stderr)
     try:
         summary = sim.run()
+    except OutputError as err:
+        print(f"wavetank: run stopped: {err}", file=sys.stderr)
+        return 1
     except OSError as err:
-        print(f"wavetank: {err}", file=sys.stderr)
-        return 2
+        from .output.files import describe_os_error
+        print(f"wavetank: {describe_os_error(err)}", file=sys.stderr)
+        return 1
     except BlowUpError as err:
         print(f"wavetank: run failed: {err}", file=sys.stderr)
         return 1

@@ -30,7 +30,8 @@ from .diagnostics.probes import Probes
 from .guard import Guard
 from .output.checkpoint import (CheckpointError, latest_checkpoint, list_checkpoints,
                                 read_checkpoint, write_checkpoint)
-from .output.files import atomic_write_json, atomic_write_text
+from .output.files import OutputError, atomic_write_json, atomic_write_text, describe_os_error
+from .output.run_folder import RunFolder, copy_history, new_run_id
 from .output.timeseries import CsvSeries
 from .output.vtk import PvdSeries, write_mesh_snapshot, write_particle_snapshot
 from .particles import AIR, WATER
@@ -241,7 +242,8 @@ class Simulation:
 
     def __init__(self, case: Case, out_dir: str | Path | None = None,
                  model: Model | None = None, progress: bool | None = None,
-                 restart: str | Path | None = None):
+                 restart: str | Path | None = None, overwrite: bool = False,
+                 take_over_lock: bool = False, folder: RunFolder | None = None):
         self.case = case
         self.out = Path(out_dir if out_dir is not None else Path("runs") / case.run.name)
         self.model = model if model is not None else build_model(case)
@@ -273,6 +275,10 @@ class Simulation:
                     f"not before time.end = {tm.end:g} s: nothing to run (extend it with "
                     f"--set time.end=...)")
         self._stop_signal: int | None = None
+        # ---- #31: the run's id (a restart continues its checkpoint's) and its folder claim
+        self.run_id = ((self._ckpt[1].get("run_id") if self._ckpt is not None else None)
+                       or (folder.run_id if folder is not None else None) or new_run_id())
+        self._folder, self._overwrite, self._take_over = folder, overwrite, take_over_lock
 
     def add_callback(self, schedule: Every, fn: Callable[[Model], None]) -> None:
         self.callbacks.append((schedule, fn))
@@ -285,16 +291,30 @@ class Simulation:
 
     # ---- the run ----------------------------------------------------------------------
     def run(self) -> dict:
+        """Claim the output folder (``output.run_folder``: a lock, no other run's files),
+        run, release it. A restart into another folder starts it with the run's history."""
+        claimed = self._folder is None
+        if claimed:
+            self._folder = RunFolder.claim(self.out, self.run_id,
+                                           restart=self._ckpt is not None
+                                           and self._restart_dir() == self.out.resolve(),
+                                           overwrite=self._overwrite, take_over=self._take_over)
+        try:
+            if self._ckpt is not None and self._restart_dir() != self.out.resolve():
+                copy_history(self._restart_dir(), self.out, self.restart_from)
+            return self._run()
+        finally:
+            if claimed:
+                self._folder.release()
+
+    def _restart_dir(self) -> Path:
+        """The folder of the run a restart continues."""
+        ck = Path(self.restart_from).resolve()
+        return ck.parent.parent if ck.parent.name == "checkpoints" else ck.parent
+
+    def _run(self) -> dict:
         case, model, out = self.case, self.model, self.out
         tm = case.time
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-            probe = out / ".write_test"
-            probe.write_text("")
-            probe.unlink()
-        except OSError as err:
-            raise OSError(f"output folder '{out}' cannot be written ({err.strerror}); "
-                          "choose another with --out") from None
         atomic_write_text(out / "case.toml", case_to_toml(case))
         if self._ckpt is None and hasattr(model.wavemaker, "signal"):
             _write_paddle_signal(model.wavemaker, out, self.dt)
@@ -378,7 +398,8 @@ class Simulation:
             darr, dmeta = diag.state()
             arrays.update(darr)
             st = dict(sim_state, wall=sim_state["wall"] + (_time.perf_counter() - wall0))
-            meta = {"case": case_to_toml(case), "time": model.time, "model": mmeta,
+            meta = {"case": case_to_toml(case), "run_id": self.run_id,
+                    "time": model.time, "model": mmeta,
                     "sim": st, "diag": dmeta, "clock": clock.state(), "n_water0": n_water0,
                     "pvd": {"fields": fields.entries if fields else [],
                             "particles": parts.entries if parts else []},
@@ -389,7 +410,7 @@ class Simulation:
             if clock.due("profile", model.time):
                 diag.profile(out)
             snapshot("p")
-        status, reason, last_ckpt = "completed", None, None
+        status, reason, last_ckpt, io_error = "completed", None, None, None
         wall0 = _time.perf_counter()
         wall_ckpt = wall0
         bar = _progress_bar(case, self.progress, model.time)
@@ -474,6 +495,9 @@ class Simulation:
             status, reason = "failed", str(err)
         except KeyboardInterrupt:
             status, reason = "interrupted", f"interrupted by the user at t = {model.time:.6g} s"
+        except OSError as err:                 # #31: a full disk, a folder gone: name the file
+            status, reason = "failed", describe_os_error(err) + f" at t = {model.time:.6g} s"
+            io_error = err
         finally:
             self._restore_signal_handlers(old)
             if bar is not None:
@@ -484,11 +508,27 @@ class Simulation:
         wall = _time.perf_counter() - wall0
         sim_state["wall"] += wall
         summary = self._summary(diag, status, reason, wall, n_water0, sim_state)
-        kept = list_checkpoints(ckpt_dir)
+        summary["run_id"] = self.run_id
+        kept = list_checkpoints(ckpt_dir, self.run_id)
         summary["checkpoint"] = str(kept[-1]) if kept else None
-        atomic_write_json(out / "summary.json", summary)
-        if case.output.plots and len(diag.rows_t) > 2:
-            self._plots(diag, summary)
+        try:
+            atomic_write_json(out / "summary.json", summary)
+            summary_note = f"summary.json has \"status\": \"{status}\""
+        except OSError as err:
+            summary_note = f"summary.json could not be written ({describe_os_error(err)})"
+            if io_error is None:
+                io_error, status = err, "failed"
+                reason = describe_os_error(err)
+        if case.output.plots and len(diag.rows_t) > 2 and io_error is None:
+            try:
+                self._plots(diag, summary)
+            except OSError as err:
+                io_error, status, reason = err, "failed", describe_os_error(err)
+        if io_error is not None:
+            where = (f"the last good checkpoint is '{kept[-1]}'; continue with: wavetank run "
+                     f"--restart {out}" if kept else "no checkpoint was kept")
+            raise OutputError(f"{reason}\n(outputs so far are in '{out}'; {summary_note}; "
+                              f"{where})", summary)
         if status == "failed":
             where = (f"; the last good checkpoint is '{kept[-1]}'" if kept else "")
             raise BlowUpError(f"{reason}\n(outputs so far are in '{out}', summary.json has "

@@ -142,7 +142,9 @@ class EventClock:
     """The times at which something must happen (outputs, profiles, checkpoints, the end).
 
     ``next_after(t)`` is the earliest event strictly after t; ``due(name, t)`` says whether the
-    event ``name`` falls due at t (within ``tol``) and moves it on to its next occurrence.
+    event ``name`` falls due at t (within ``tol``) and moves it on to its next occurrence after
+    t. A periodic event jumps there in one step (k = ⌊(t − start)/interval⌋ + 1), so an interval
+    far below the step costs nothing and a loop over its occurrences never hides a signal.
     """
 
     def __init__(self, start: float, end: float, tol: float):
@@ -165,8 +167,7 @@ class EventClock:
     def skip_to(self, t: float) -> None:
         """After a restart at t: every event moves to its first occurrence after t."""
         for name in list(self.next):
-            while name in self.next and self.next[name] <= t + self.tol:
-                self._advance(name)
+            self._pass(name, t)
 
     def next_after(self, t: float) -> float:
         cand = [v for v in self.next.values() if v > t + self.tol]
@@ -176,9 +177,31 @@ class EventClock:
         v = self.next.get(name)
         if v is None or t < v - self.tol:
             return False
-        while name in self.next and self.next[name] <= t + self.tol:
-            self._advance(name)
+        self._pass(name, t)
         return True
+
+    def _pass(self, name: str, t: float) -> None:
+        """Move ``name`` to its first occurrence after t + tol (the occurrence the walk one
+        interval at a time would reach, found without the walk)."""
+        if name not in self.next or self.next[name] > t + self.tol:
+            return
+        if name in self.intervals:
+            iv = self.intervals[name]
+            k_now = round((self.next[name] - self.start) / iv)
+            k = max(k_now + 1, math.floor((t + self.tol - self.start) / iv) + 1)
+            while self.start + k * iv <= t + self.tol:          # round-off: at most a step
+                k += 1
+            while k - 1 > k_now and self.start + (k - 1) * iv > t + self.tol:
+                k -= 1
+            self.next[name] = self.start + k * iv
+            return
+        ts = self.fixed[name]
+        while ts and ts[0] <= t + self.tol:
+            ts.pop(0)
+        if ts:
+            self.next[name] = ts[0]
+        else:
+            del self.next[name]
 
     def _advance(self, name: str) -> None:
         if name in self.intervals:

@@ -16,6 +16,26 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 # mesh.diagonal = "switching": steps per turn when the case gives none (README, wave trains)
 SWITCH_STEPS = 50
+# the physically sane ranges the case is held to (m, kg/m³, m/s², ρ_air/ρ_water)
+DOMAIN_RANGE = (1e-3, 1e5)
+RHO_WATER_RANGE = (1.0, 1e5)
+DENSITY_RATIO_RANGE = (1e-6, 0.5)
+GRAVITY_RANGE = (1e-2, 1e3)
+# the memory a run takes, per particle and per cell (B; the particle arrays, the transfer's
+# and the shift's work arrays, the sorted copies; the mesh, its operators and the pressure
+# factorisation)
+BYTES_PER_PARTICLE = 400
+BYTES_PER_CELL = 3000
+
+
+def machine_memory() -> int | None:
+    """The machine's physical memory (B), None where it cannot be read."""
+    import os
+
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return None
 # a crossed mesh's triangles hold a quarter of a rectangle: fewer than this many seeded
 # particles in each and the flow blows up (5.2 per triangle: the standing wave of
 # validation/shift_dissipation.py at 60 x 30 rectangles doubled its energy by 2.9 s; 3.45: a
@@ -33,6 +53,16 @@ class Domain(_Table):
 
     length: float = Field(gt=0, description="flume length (m)")
     height: float = Field(gt=0, description="flume height, bed to top (m)")
+
+    @model_validator(mode="after")
+    def _sizes(self) -> "Domain":
+        for k in ("length", "height"):
+            v = getattr(self, k)
+            if not (DOMAIN_RANGE[0] <= v <= DOMAIN_RANGE[1]):
+                raise ValueError(f"domain.{k} = {v!r} m is outside {DOMAIN_RANGE[0]:g} to "
+                                 f"{DOMAIN_RANGE[1]:g} m (a laboratory flume to a stretch of "
+                                 "coast); give the size in metres")
+        return self
 
 
 class Mesh(_Table):
@@ -149,6 +179,28 @@ class Fluid(_Table):
     rho_water: float = Field(1000.0, gt=0)
     rho_air: float = Field(1.0, gt=0)
     gravity: float = Field(9.81, ge=0)
+
+    @model_validator(mode="after")
+    def _sane(self) -> "Fluid":
+        lo, hi = RHO_WATER_RANGE
+        if not (lo <= self.rho_water <= hi):
+            raise ValueError(f"fluid.rho_water = {self.rho_water!r} kg/m³ is not a liquid's "
+                             f"density; use {lo:g} to {hi:g} kg/m³ (water: 1000)")
+        r = self.rho_air / self.rho_water
+        lo, hi = DENSITY_RATIO_RANGE
+        if not (lo <= r <= hi):
+            raise ValueError(f"fluid.rho_air = {self.rho_air!r} kg/m³ is {r:.3g} × "
+                             f"fluid.rho_water = {self.rho_water!r}: the fluid above the "
+                             f"water must be lighter, {lo:g} to {hi:g} times its density "
+                             f"(air over water: 0.0012); use rho_air between "
+                             f"{lo * self.rho_water:.3g} and {hi * self.rho_water:.3g}")
+        lo, hi = GRAVITY_RANGE
+        if not (lo <= self.gravity <= hi):
+            raise ValueError(f"fluid.gravity = {self.gravity!r} m/s² is outside {lo:g} to "
+                             f"{hi:g}: the waves, the wave theories of the paddle and the "
+                             "analyses, the time step's gravity bound and the guard need "
+                             "g > 0 (Earth: 9.81)")
+        return self
 
 
 class Initial(_Table):
@@ -584,6 +636,13 @@ class Gauges(_Table):
                                  "add them to gauges.x")
             if len(arr) == 1:
                 raise ValueError(f"gauges.{name} needs at least two gauges (or none)")
+            xs = sorted(arr)
+            close = [(a, b) for a, b in zip(xs, xs[1:]) if b - a < 1e-6]
+            if close:
+                raise ValueError(f"gauges.{name} = {arr}: the gauges at {close[0][0]:g} and "
+                                 f"{close[0][1]:g} m coincide; the incident/reflected split "
+                                 "needs gauges at distinct positions (a tenth to a third of a "
+                                 "wavelength apart)")
         if self.near_array and not self.array:
             raise ValueError("gauges.near_array is compared with gauges.array: set gauges.array "
                              "too (an array near the far end)")
@@ -618,6 +677,15 @@ class Run(_Table):
     threads: int | None = Field(None, ge=1, description="numba threads; default: all cores")
     name: str = "run"
 
+    @model_validator(mode="after")
+    def _plain_name(self) -> "Run":
+        n = self.name
+        if not n.strip() or n.strip() in (".", "..") or any(c in n for c in "/\\\0"):
+            raise ValueError(f"run.name = {n!r}: the default output folder is runs/<run.name>, "
+                             "so the name must be a plain folder name (not empty, no '/', '\\' "
+                             "or '..'); e.g. run.name = \"my_run\"")
+        return self
+
 
 class Case(_Table):
     domain: Domain
@@ -651,11 +719,13 @@ class Case(_Table):
         bottom_of_surface = ini.depth - (ini.amplitude if ini.surface == "cosine" else 0.0)
         if top_of_surface >= H:
             raise ValueError(f"initial.amplitude = {ini.amplitude}: the surface crest at "
-                             f"{top_of_surface:g} m is above the domain top ({H} m); "
+                             f"{top_of_surface:g} m (initial.depth + amplitude) is above the "
+                             f"domain top (domain.height = {H} m); "
                              "use a smaller amplitude or a taller domain")
         if bottom_of_surface <= 0.0:
             raise ValueError(f"initial.amplitude = {ini.amplitude}: the trough at "
-                             f"{bottom_of_surface:g} m reaches the bed; use amplitude < depth")
+                             f"{bottom_of_surface:g} m reaches the bed; use amplitude < depth "
+                             f"(initial.depth = {ini.depth})")
         if self.mesh.kind == "structured":     # a mesh file is checked once read (build_mesh)
             dx, dy = L / self.mesh.nx, H / self.mesh.ny
             if self.mesh.size_surface is not None:
@@ -667,8 +737,10 @@ class Case(_Table):
                 dy = self.mesh.size_surface
             if self.particles.spacing > min(dx, dy):
                 raise ValueError(f"particles.spacing = {self.particles.spacing} is coarser than "
-                                 f"the cells ({dx:g} × {dy:g} m); use spacing ≤ {min(dx, dy):g} "
-                                 "so every cell starts with particles")
+                                 f"the cells ({dx:g} × {dy:g} m: domain.length / mesh.nx × "
+                                 f"domain.height / mesh.ny{', mesh.size_surface' if self.mesh.size_surface is not None else ''}); "
+                                 f"use spacing ≤ {min(dx, dy):g} so every cell starts with "
+                                 "particles")
         for i, xg in enumerate(self.gauges.x):
             if not (0.0 <= xg <= L):
                 raise ValueError(f"gauges.x[{i}] = {xg} lies outside the flume [0, {L}]; "
@@ -778,7 +850,8 @@ class Case(_Table):
                 raise ValueError(
                     f"mesh.switch_steps = {steps} with time.dt = "
                     f"{self.time.dt:g} s is a turn of {steps * self.time.dt:.4g}"
-                    f" s, more than an eighth of the wave period ({period:g} s): switches at a "
+                    f" s, more than an eighth of the wave period (wavemaker."
+                    f"{'period' if wm.motion == 'regular' else 'tp'} = {period:g} s): switches at a "
                     "fixed phase of the wave force its harmonics; use mesh.switch_steps ≤ "
                     f"{max(1, int(period / 8.0 / self.time.dt * (1.0 + 1e-4)))}")
         if self.mesh.kind == "structured" and self.mesh.diagonal == "crossed" \
@@ -802,7 +875,7 @@ class Case(_Table):
             hs = self.mesh.size_surface or h
             n_est = area / (0.433 * hs * hs)
             if n_est > 5e6:
-                raise ValueError(f"mesh.size = {h} (size_surface {hs}) would make about "
+                raise ValueError(f"mesh.size = {h} (mesh.size_surface = {hs}) would make about "
                                  f"{n_est:.2g} cells; use a larger size (at most about 5e6 "
                                  "cells)")
             if self.particles.spacing > hs:
@@ -845,6 +918,55 @@ class Case(_Table):
                                          f"{wm.height / dp:.3g} × the still-water depth at the "
                                          f"paddle ({dp:g} m = initial.depth − bed z at x = 0); "
                                          f"use wavemaker.height ≤ {MAX_RELATIVE_HEIGHT * dp:.4g}")
+        return self
+
+    @model_validator(mode="after")
+    def _check_costs(self) -> "Case":
+        """What the machine can hold and what the clock can do: the particle and cell counts
+        against the machine's memory, and output intervals no shorter than a time step."""
+        L, H = self.domain.length, self.domain.height
+        sp = self.particles.spacing
+        n_part = L * H / sp ** 2               # water and air fill the domain
+        m = self.mesh
+        cells, h_min = None, None
+        if m.kind == "structured":
+            dy = min(H / m.ny, m.size_surface or H)
+            cells = m.nx * m.ny * (4 if m.diagonal == "crossed" else 2)
+            h_min = math.sqrt((L / m.nx) * dy / (2.0 if m.diagonal == "crossed" else 1.0))
+        elif m.kind == "gmsh":
+            hs = m.size_surface or m.size
+            cells = L * H / (0.433 * hs * hs)
+            h_min = 0.5 * hs
+        need = n_part * BYTES_PER_PARTICLE + (cells or 0) * BYTES_PER_CELL
+        mem = machine_memory()
+        if mem is not None and need > 0.8 * mem:
+            sp_min = math.sqrt(L * H * BYTES_PER_PARTICLE / max(0.4 * mem, 1.0))
+            raise ValueError(
+                f"particles.spacing = {sp:g} over domain.length × domain.height = {L:g} × "
+                f"{H:g} m seeds about {n_part:.3g} particles"
+                + (f" in about {cells:.3g} cells (mesh.nx, mesh.ny / mesh.size)" if cells else "")
+                + f": about {need / 2**30:.3g} GiB, more than this machine's "
+                f"{mem / 2**30:.3g} GiB; use particles.spacing ≥ {sp_min:.3g} m, a coarser "
+                "mesh or a smaller domain")
+        tm = self.time
+        if tm.dt is not None:
+            dt, what = tm.dt, f"time.dt = {tm.dt:g} s"
+        elif h_min is not None:
+            g = self.fluid.gravity
+            dt = 0.1 * (tm.gravity_cfl or 0.025) * math.sqrt(h_min / g)
+            what = (f"the adaptive first step, at least {dt:.3g} s (0.1 × time.gravity_cfl "
+                    f"× √(h/g) on the smallest cells)")
+        else:
+            dt, what = tm.dt_min, f"time.dt_min = {tm.dt_min:g} s"
+        for name, v in (("output.interval", self.output.interval),
+                        ("output.fields_interval", self.output.fields_interval),
+                        ("output.particles_interval", self.output.particles_interval),
+                        ("checkpoint.interval", self.checkpoint.interval)):
+            if v is not None and 0 < v < dt * (1.0 - 1e-9):
+                off = "" if name == "output.interval" else " (0 turns it off)"
+                raise ValueError(f"{name} = {v:g} s is shorter than a time step ({what}): "
+                                 f"outputs cannot come more often than steps; use {name} ≥ "
+                                 f"{dt:.3g}{off}")
         return self
 
     # ---- derived numbers -------------------------------------------------------------------

@@ -3,7 +3,8 @@
 A checkpoint holds everything the next step reads: the particles, the mesh's node positions, the
 clock, the reseeding generator's state, the projector's area scale, the time-step controller and
 the diagnostics so far. Files are written to a temporary name and renamed, so a checkpoint on
-disk is always whole; only the newest ``keep`` are kept.
+disk is always whole; only the newest ``keep`` of the run's own checkpoints are kept (each
+carries its run's id in ``meta["run_id"]``; checkpoints of another run are never deleted).
 
     ckpt = read_checkpoint(latest_checkpoint(out_dir / "checkpoints"))
 """
@@ -30,11 +31,24 @@ def checkpoint_path(folder: Path, step: int) -> Path:
     return Path(folder) / f"ckpt_{int(step):09d}.npz"
 
 
-def list_checkpoints(folder: Path) -> list[Path]:
+def list_checkpoints(folder: Path, run_id: str | None = None) -> list[Path]:
+    """The checkpoints in ``folder`` by step; with ``run_id`` only those of that run."""
     folder = Path(folder)
     if not folder.is_dir():
         return []
-    return sorted(p for p in folder.iterdir() if _NAME.match(p.name))
+    found = sorted(p for p in folder.iterdir() if _NAME.match(p.name))
+    if run_id is None:
+        return found
+    return [p for p in found if checkpoint_run_id(p) == run_id]
+
+
+def checkpoint_run_id(path: Path) -> str | None:
+    """The run id a checkpoint was written by (None: unreadable or written before run ids)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return json.loads(str(z["meta"])).get("run_id")
+    except (OSError, ValueError, KeyError):
+        return None
 
 
 def latest_checkpoint(where: str | Path) -> Path:
@@ -45,7 +59,12 @@ def latest_checkpoint(where: str | Path) -> Path:
     for folder in (p / "checkpoints", p):
         found = list_checkpoints(folder)
         if found:
-            return found[-1]
+            # the run that wrote last: its newest step (another run's checkpoints in the same
+            # folder may have higher steps)
+            newest = max(found, key=lambda f: f.stat().st_mtime_ns)
+            rid = checkpoint_run_id(newest)
+            own = [f for f in found if checkpoint_run_id(f) == rid] if rid is not None else []
+            return own[-1] if own else newest
     raise CheckpointError(f"no checkpoint found in '{p}' (expected {p}/checkpoints/ckpt_*.npz); "
                           "was the run started with checkpoints on (checkpoint.interval)?")
 
@@ -58,7 +77,12 @@ def write_checkpoint(folder: Path, step: int, arrays: dict[str, np.ndarray], met
     meta = dict(meta, format=FORMAT)
     np.savez(buf, meta=np.array(json.dumps(to_jsonable(meta))), **arrays)
     path = atomic_write_bytes(checkpoint_path(folder, step), buf.getvalue())
-    for old in list_checkpoints(folder)[:-keep]:
+    # retention: only this run's own checkpoints, oldest first (another run's, e.g. one that
+    # reached higher steps in this folder before, are left alone)
+    run_id = meta.get("run_id")
+    own = list_checkpoints(folder, run_id) if run_id is not None else list_checkpoints(folder)
+    own = [p for p in own if p != path] + [path]
+    for old in own[:-keep]:
         old.unlink(missing_ok=True)
     return path
 

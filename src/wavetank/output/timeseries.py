@@ -9,6 +9,8 @@ from typing import Sequence
 
 import numpy as np
 
+from .files import named
+
 
 def _fmt(v) -> str:
     """Format one value with 10 significant digits."""
@@ -81,8 +83,9 @@ class CsvSeries:
         if len(values) != len(self.columns):
             raise ValueError(f"CsvSeries {self.path}: row has {len(values)} values, "
                              f"expected {len(self.columns)} ({', '.join(self.columns)})")
-        self._file.write(",".join(_fmt(v) for v in values) + "\n")
-        self._file.flush()
+        with named(self.path):
+            self._file.write(",".join(_fmt(v) for v in values) + "\n")
+            self._file.flush()
 
     @property
     def closed(self) -> bool:
@@ -92,8 +95,9 @@ class CsvSeries:
     def close(self) -> None:
         """Close the file (safe to call twice)."""
         if self._file is not None:
-            self._file.close()
-            self._file = None
+            f, self._file = self._file, None
+            with named(self.path):
+                f.close()
 
     def __enter__(self) -> "CsvSeries":
         return self

@@ -9,7 +9,7 @@ from xml.sax.saxutils import quoteattr
 import meshio
 import numpy as np
 
-from .files import atomic_write_text, public_mode
+from .files import atomic_write_text, named, public_mode
 
 
 def _pad3(a: np.ndarray, what: str) -> np.ndarray:
@@ -93,12 +93,14 @@ class PvdSeries:
         fname = f"{self.name}_{len(self.entries):05d}.vtu"
         target = self.folder / fname
         mesh = meshio.Mesh(pts, blocks, point_data=pdata, cell_data=cdata)
-        fd, tmp = tempfile.mkstemp(dir=self.folder, prefix=f".{fname}.", suffix=".tmp")
-        os.close(fd)
+        with named(target):
+            fd, tmp = tempfile.mkstemp(dir=self.folder, prefix=f".{fname}.", suffix=".tmp")
+            os.close(fd)
         try:
-            meshio.write(tmp, mesh, file_format="vtu", binary=True)
-            public_mode(tmp)
-            os.replace(tmp, target)
+            with named(target):
+                meshio.write(tmp, mesh, file_format="vtu", binary=True)
+                public_mode(tmp)
+                os.replace(tmp, target)
         except BaseException:
             if os.path.exists(tmp):
                 os.unlink(tmp)
