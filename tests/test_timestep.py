@@ -116,13 +116,13 @@ def test_gravity_cfl_default_follows_particle_shifting(tmp_path):
             "time.end=0.5", "output.interval=0.5", "output.fields_interval=0",
             "output.particles_interval=0", "output.plots=false", "output.progress=false"]
     bound = np.sqrt(1.0 / 9.81)
-    for extra, cfl in [([], 0.063), (["particles.shift_time=0"], 0.025),
+    for i, (extra, cfl) in enumerate([([], 0.063), (["particles.shift_time=0"], 0.025),
                        (["particles.shift_surface=tangential"], 0.025),
                        (["particles.shift_surface=water"], 0.063),
-                       (["time.gravity_cfl=0.04"], 0.04)]:
+                       (["time.gravity_cfl=0.04"], 0.04)]):
         case = load_case(None, base + extra)
         assert default_gravity_cfl(case) == cfl
-        s = Simulation(case, tmp_path / str(cfl)).run()
+        s = Simulation(case, tmp_path / f"{i}_{cfl}").run()     # one folder per run
         assert s["gravity_cfl"] == cfl
         assert s["dt_largest"] <= cfl * bound * (1 + 1e-12)
         assert s["dt_largest"] >= 0.5 * cfl * bound       # the bound, not something else, binds

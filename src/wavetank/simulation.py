@@ -82,7 +82,7 @@ class Diagnostics:
                              bed=self.bed)
             self.volume0 = e["volume"]
             self.energy0 = e["kinetic"] + e["potential"]
-            self.e0 = e["potential"] if e["potential"] > 0 else 1.0
+            self.e0 = energy_scale(e["potential"], case)
         else:
             self.volume0, self.energy0, self.e0 = (resume[k] for k in ("volume0", "energy0", "e0"))
         self.still_depth = (self.volume0 / L if self.bed is None
@@ -116,7 +116,8 @@ class Diagnostics:
         self.energy_csv = CsvSeries(
             out / "energy.csv", self.ENERGY_COLUMNS,
             header={"energies": "water only, normalised by the initial potential energy "
-                                f"budget E_p0 = {self.e0:.6g} J/m",
+                                f"budget E_p0 = {self.e0:.6g} J/m (at least a 1%-of-depth "
+                                "wave's, 0.25 rho g (0.01 d)^2 L: a flat start has none)",
                     "potential": "relative to still water of the same volume",
                     "courant": "max over cells of |u| dt / h, h = sqrt(2 A)",
                     "surface_volume_m2": "area under the highest water particle of each "
@@ -362,7 +363,8 @@ class Simulation:
                 from .build import bed_profile
 
                 sp = case.particles.spacing
-                runup = RunupGauge(bed_profile(case), case.initial.depth, layer=2.0 * sp,
+                runup = RunupGauge(bed_profile(case), case.initial.depth,
+                                   layer=case.probes.runup_layer or 2.0 * sp,
                                    bin_width=2.0 * sp, length=case.domain.length)
             probes = Probes(model.mesh, case.probes.points,
                             wall="right" if case.probes.wall_force else None, runup=runup)
@@ -376,8 +378,9 @@ class Simulation:
                          "closed tank's reference node)", "u v": "m/s, the cell's P0 velocity",
                     "force_far_wall_N_per_m": "integral of p dy over the far wall",
                     "runup": "shoreline x (m) and its bed height above still water (m): the "
-                             "landward edge of the water within 2 particle spacings of the "
-                             "bed"})
+                             "landward edge of the water within "
+                             f"{case.probes.runup_layer or 2.0 * case.particles.spacing:g} m "
+                             "of the bed (probes.runup_layer)"})
 
         def snapshot(kind: str) -> None:
             key = (kind, round(model.time, 9))
@@ -411,6 +414,7 @@ class Simulation:
                 diag.profile(out)
             snapshot("p")
         status, reason, last_ckpt, io_error = "completed", None, None, None
+        self._steps_before = sim_state["steps_run"]      # steps of the earlier legs
         wall0 = _time.perf_counter()
         wall_ckpt = wall0
         bar = _progress_bar(case, self.progress, model.time)
@@ -581,7 +585,9 @@ class Simulation:
             "t_end": float(model.time),
             "wall_seconds": wall, "wall_seconds_all_legs": st["wall"],
             "restarted_from": str(self.restart_from) if self.restart_from else None,
-            "seconds_per_step": wall / max(st["steps_run"], 1),
+            "steps_this_leg": st["steps_run"] - getattr(self, "_steps_before", 0),
+            "seconds_per_step": wall / max(st["steps_run"] - getattr(self, "_steps_before", 0),
+                                           1),
             "phase_seconds": {k: round(v, 3) for k, v in model.timer.seconds.items()},
             "threads": _threads(),
             "volume_drift": float((vol[-1] - vol[0]) / vol[0]) if len(vol) else None,
@@ -596,6 +602,9 @@ class Simulation:
         if model.wavemaker is not None:
             s["wavemaker"] = model.wavemaker.report()
         s.update(diag.breaking_summary())        # cases with a [bed]; {} otherwise
+        if case.probes.runup:                    # #31: the maximum from the 3-sample median
+            from .diagnostics.runup import runup_metrics_from_csv
+            s.update(runup_metrics_from_csv(self.out / "probes.csv"))
         if case.wavemaker is not None and case.wavemaker.motion == "solitary":
             s.update(solitary_metrics(case, model, diag))
         if case.wavemaker is not None and case.wavemaker.motion in ("regular", "irregular"):
@@ -603,7 +612,7 @@ class Simulation:
         if case.initial.surface == "cosine":
             s.update(standing_wave_metrics(case, t, e, eta[:, list(diag.gauge_x).index(
                 next(x for x in diag.gauge_x if abs(x - 0.5 * case.domain.length) < 1e-9))],
-                diag.still_depth))
+                diag.still_depth, status=status))
         return s
 
     def _plots(self, diag: Diagnostics, summary: dict) -> None:
@@ -656,8 +665,21 @@ class Simulation:
                              title=f"{case.run.name}: spectrum at x = {diag.gauge_x[j]:g} m")
 
 
-def standing_wave_metrics(case: Case, t, e, eta_mid, depth) -> dict:
-    """Period (fit over the whole record), energy loss and 4th-crest amplitude after 4 periods."""
+def energy_scale(potential0: float, case: Case) -> float:
+    """The energy (J/m) energy.csv's normalised columns divide by: the initial potential
+    energy, but at least a wave of 1% of the depth's, 0.25 ρ g (0.01 d)² L (the guard's floor),
+    so a surface that starts flat (E_p0 of particle noise, ~1e-7 J/m) does not read 1e8."""
+    f = case.fluid
+    floor = 0.25 * f.rho_water * f.gravity * (0.01 * case.initial.depth) ** 2 * case.domain.length
+    return max(float(potential0), floor) if floor > 0 else (float(potential0) or 1.0)
+
+
+def standing_wave_metrics(case: Case, t, e, eta_mid, depth, status: str = "completed") -> dict:
+    """Period (fit over the whole record), energy loss and 4th-crest amplitude after 4 periods.
+
+    A figure the record cannot give is None with its reason in ``<figure>_reason``: a run that
+    failed (its record ends in a blow-up) measures nothing; the amplitude ratio and the energy
+    loss after 4 periods need a record of 4 periods."""
     g = case.fluid.gravity
     k = case.initial.wavenumber(case.domain.length)
     T = analysis.standing_wave_period(k, depth, g)
@@ -669,7 +691,16 @@ def standing_wave_metrics(case: Case, t, e, eta_mid, depth) -> dict:
            "period_measured": None, "energy_loss_after_4_periods": None,
            "amplitude_ratio_after_4_periods": None, "fundamental_amplitude": None,
            "fundamental_decay_rate": None}
+    measured = ("period_measured", "fundamental_amplitude", "fundamental_decay_rate",
+                "energy_loss_after_4_periods", "amplitude_ratio_after_4_periods")
+    if status == "failed":
+        for k in measured:
+            out[f"{k}_reason"] = "the run failed: its record ends in the blow-up"
+        return out
     if len(t) < 10 or t[-1] - t[0] < T:
+        for k in measured:
+            out[f"{k}_reason"] = (f"the record ({t[-1] - t[0] if len(t) else 0:.3g} s) is "
+                                  f"shorter than a period ({T:.4g} s)")
         return out
     w = 2 * math.pi / T
     w2 = math.sqrt(2 * k * g * math.tanh(2 * k * depth))
@@ -681,6 +712,11 @@ def standing_wave_metrics(case: Case, t, e, eta_mid, depth) -> dict:
     if t[-1] >= 4 * T:
         out["energy_loss_after_4_periods"] = float(1.0 - analysis.value_at(t, total, 4 * T)
                                                    / total[0])
+    else:
+        for k in ("energy_loss_after_4_periods", "amplitude_ratio_after_4_periods"):
+            out[f"{k}_reason"] = (f"the record ends at t = {t[-1]:.4g} s, before 4 periods "
+                                  f"(4 T = {4 * T:.4g} s)")
+        return out
     # at x = L/2 the surface starts in a trough (cos(kL/2) = -1 for k = 2π/L); crests at
     # T/2, 3T/2, ...: the 4th crest is near 3.5 T
     tc, ec = analysis.crests(t, eta_mid)
@@ -689,6 +725,9 @@ def standing_wave_metrics(case: Case, t, e, eta_mid, depth) -> dict:
     if len(tc) >= 4:
         out["amplitude_ratio_after_4_periods"] = float(ec[3] / case.initial.amplitude)
         out["fourth_crest_time"] = float(tc[3])
+    else:
+        out["amplitude_ratio_after_4_periods_reason"] = (
+            f"{len(tc)} crests above 0.2 a at x = L/2 in 4 periods (the ratio takes the 4th)")
     return out
 
 

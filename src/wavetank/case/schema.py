@@ -28,6 +28,16 @@ BYTES_PER_PARTICLE = 400
 BYTES_PER_CELL = 3000
 
 
+# the wavemaker's kd (linear dispersion) and smallest height over the depth it accepts
+KD_RANGE = (0.01, 50.0)
+MIN_RELATIVE_HEIGHT = 1e-3
+
+
+def _omega_root(kd: float) -> float:
+    """ω √(d/g) of the linear wave with this kd: √(kd tanh kd)."""
+    return math.sqrt(kd * math.tanh(kd))
+
+
 def machine_memory() -> int | None:
     """The machine's physical memory (B), None where it cannot be read."""
     import os
@@ -658,6 +668,17 @@ class Probes(_Table):
     runup: bool = Field(False, description="run-up gauge on the beach: the shoreline's x and "
                         "its height above still water (needs a [bed] that rises above "
                         "initial.depth)")
+    runup_layer: float | None = Field(None, gt=0, description="run-up gauge: the water within "
+                                      "this height (m) of the bed counts as on the beach (a "
+                                      "run-up wire's height above the slope); default 2 "
+                                      "particle spacings")
+
+    @model_validator(mode="after")
+    def _layer_needs_gauge(self) -> "Probes":
+        if self.runup_layer is not None and not self.runup:
+            raise ValueError(f"probes.runup_layer = {self.runup_layer} is the run-up gauge's "
+                             "layer: set probes.runup = true or remove it")
+        return self
 
 
 class Output(_Table):
@@ -918,6 +939,56 @@ class Case(_Table):
                                          f"{wm.height / dp:.3g} × the still-water depth at the "
                                          f"paddle ({dp:g} m = initial.depth − bed z at x = 0); "
                                          f"use wavemaker.height ≤ {MAX_RELATIVE_HEIGHT * dp:.4g}")
+        return self
+
+    @model_validator(mode="after")
+    def _check_waves(self) -> "Case":
+        """The paddle's wave against the water it is made in: a period whose kd the linear
+        theories and the mesh can carry, a height that is more than noise, a moving zone of
+        at least two cells."""
+        wm = self.wavemaker
+        if wm is None:
+            return self
+        d = self.initial.depth - (float(self.bed.xz[0, 1]) if self.bed is not None else 0.0)
+        g = self.fluid.gravity
+        for key in ("period", "tp"):
+            T = getattr(wm, key)
+            if T is None or (key == "period" and wm.motion not in ("regular", "sinusoid")) \
+                    or (key == "tp" and wm.motion != "irregular"):
+                continue
+            x = 2.0 * math.pi / T * math.sqrt(d / g)            # ω √(d/g)
+            # Guo (2002)'s explicit fit to ω² d/g = kd tanh kd (shallow: kd → x)
+            kd = (x * x / (-math.expm1(-x ** 2.4908)) ** (1 / 2.4908) if x > 1e-100
+                  else x)
+            lo, hi = KD_RANGE
+            if not (lo <= kd <= hi):
+                t_lo = 2 * math.pi * math.sqrt(d / g) / _omega_root(hi)
+                t_hi = 2 * math.pi * math.sqrt(d / g) / _omega_root(lo)
+                raise ValueError(f"wavemaker.{key} = {T!r} s in water {d:g} m deep "
+                                 f"(initial.depth) makes kd = {kd:.3g}, outside {lo:g} to "
+                                 f"{hi:g} (the paddle theories and a mesh of the flume's "
+                                 f"size); use wavemaker.{key} between {t_lo:.3g} and "
+                                 f"{t_hi:.3g} s")
+        for key in ("height", "hs"):
+            H = getattr(wm, key)
+            if H is not None and H < MIN_RELATIVE_HEIGHT * d:
+                raise ValueError(f"wavemaker.{key} = {H!r} m is below {MIN_RELATIVE_HEIGHT:g} × "
+                                 f"the depth at the paddle ({d:g} m): a wave that small is "
+                                 "lost in the particles' noise; use wavemaker."
+                                 f"{key} ≥ {MIN_RELATIVE_HEIGHT * d:.3g}")
+        Lz = wm.zone_length
+        if Lz is not None:
+            if self.mesh.kind == "structured":
+                cell = self.domain.length / self.mesh.nx
+            elif self.mesh.kind == "gmsh":
+                cell = self.mesh.size
+            else:
+                cell = 0.0
+            if Lz < 2.0 * cell:
+                raise ValueError(f"wavemaker.zone_length = {Lz!r} m is shorter than two cells "
+                                 f"({2 * cell:g} m, mesh.size or domain.length / mesh.nx): the "
+                                 "zone that moves with the piston needs cells of its own; use "
+                                 f"wavemaker.zone_length ≥ {2 * cell:g}")
         return self
 
     @model_validator(mode="after")

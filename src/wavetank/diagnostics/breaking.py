@@ -255,10 +255,19 @@ def breaking_metrics(rows: np.ndarray, bed, still_level: float, height: float,
         S0 = slope_parameter(tan_b, height, depth)
         out["slope_parameter_S0"] = S0
         out["breaker_type_predicted"] = breaker_type(S0)
-        out["breaking_depth_grilli_fit"] = 0.149 / S0 ** 0.523 * depth
-        out["breaking_index_grilli_fit"] = 0.841 * math.exp(6.421 * S0)
+        if S0 < 0.37:                  # the fits cover the breaking waves (S0 below 0.37)
+            out["breaking_depth_grilli_fit"] = 0.149 / S0 ** 0.523 * depth
+            out["breaking_index_grilli_fit"] = 0.841 * math.exp(6.421 * S0)
+        else:
+            out["breaking_grilli_fit_reason"] = (f"S0 = {S0:.3g} > 0.37: Grilli et al. "
+                                                 "predict no breaking, their fits do not "
+                                                 "apply")
+    else:
+        out["slope_parameter_S0_reason"] = ("no rising front slope" if tan_b <= 0.0 else
+                                            "no incident solitary wave height")
     rows = np.asarray(rows, dtype=float).reshape(-1, len(ROW_FIELDS))
     if rows.shape[0] == 0:
+        out["breaking_time_reason"] = "no samples"
         return out
     t, n_mv, x_lo, x_hi, gap, cx, ceta, cu = rows.T
     hit = np.flatnonzero(n_mv > 0)
@@ -270,8 +279,12 @@ def breaking_metrics(rows: np.ndarray, bed, still_level: float, height: float,
                    breaking_extent=[float(x_lo[i]), float(x_hi[i])],
                    breaking_crest_height=float(ceta[max(i - 1, 0)]),
                    max_crest_height_before_breaking=float(ceta[:i + 1].max()))
-        out["breaking_index_observed"] = (out["max_crest_height_before_breaking"]
-                                          / float(still_level - bed(cx[int(np.argmax(ceta[:i + 1]))])))
+        d_crest = float(still_level - bed(cx[int(np.argmax(ceta[:i + 1]))]))
+        if d_crest > 0.0:
+            out["breaking_index_observed"] = out["max_crest_height_before_breaking"] / d_crest
+        else:
+            out["breaking_index_observed"] = None
+            out["breaking_index_observed_reason"] = "the highest crest was over a dry bed"
         # the size of the multi-valued region over the next 0.5 s: an overturned jet encloses
         # a cavity comparable with the wave height; spilling leaves only a frothy crest
         after = (t >= t[i]) & (t <= t[i] + 0.5) & (n_mv > 0)
@@ -280,6 +293,12 @@ def breaking_metrics(rows: np.ndarray, bed, still_level: float, height: float,
         out["cavity_max_width"], out["cavity_max_height"] = width, cav_h
         plunged = width >= 0.25 * height and cav_h >= 0.1 * height
         out["breaker_type_observed"] = "plunging" if plunged else "spilling"
+    else:
+        out["breaking_time_reason"] = (
+            f"no multi-valued surface in {t.size} samples to t = {t[-1]:.4g} s (water over "
+            "an air gap of at least one cell, at least one cell wide, within the crest's "
+            "window); a breaker thinner than a cell, as in the swash, is not seen")
+        out["breaker_type_observed_reason"] = out["breaking_time_reason"]
     # kinematic: crest particle speed beyond the crest celerity, on the bar (the paddle's
     # forming crest does not count), for two samples in a row; c is the slope of a straight-line
     # fit to the crest track over ± celerity_window

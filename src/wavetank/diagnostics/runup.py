@@ -64,3 +64,47 @@ class RunupGauge:
     def sample(self, particles) -> list[float]:
         xs = self.shoreline(particles)
         return [xs, float(self.bed(np.array([xs]))[0]) - self.still]
+
+
+def running_median3(x: np.ndarray) -> np.ndarray:
+    """The median of each sample and its two neighbours (the ends keep their own value): a
+    single sample that jumps is replaced by its neighbours' level, a change that lasts two
+    samples or more is kept."""
+    x = np.asarray(x, dtype=float)
+    if x.size < 3:
+        return x.copy()
+    m = np.median(np.stack([x[:-2], x[1:-1], x[2:]]), axis=0)
+    return np.concatenate([x[:1], m, x[-1:]])
+
+
+def runup_metrics(t, shoreline_x, runup) -> dict:
+    """The summary's run-up figures from the gauge's record: the maximum run-up and its time
+    and shoreline, taken from the 3-sample running median (one sample that jumps, as the
+    shoreline does when a thin swash tongue drops out of the layer for a sample, cannot set
+    the maximum); the raw maximum and the samples the median replaced are kept alongside."""
+    t = np.asarray(t, dtype=float)
+    R = np.asarray(runup, dtype=float)
+    xs = np.asarray(shoreline_x, dtype=float)
+    ok = np.isfinite(R) & np.isfinite(xs) & np.isfinite(t)
+    t, R, xs = t[ok], R[ok], xs[ok]
+    if t.size < 3:
+        return {"runup_max": None,
+                "runup_max_reason": f"{t.size} run-up samples (at least 3 are needed)"}
+    Rm = running_median3(R)
+    k = int(np.argmax(Rm))
+    xm = running_median3(xs)
+    return {"runup_max": float(Rm[k]), "runup_max_time": float(t[k]),
+            "runup_max_shoreline_x": float(xm[k]), "runup_max_raw": float(R.max()),
+            "runup_samples_replaced_by_median": int(np.count_nonzero(Rm != R))}
+
+
+def runup_metrics_from_csv(path) -> dict:
+    """:func:`runup_metrics` on a run's probes.csv (the columns ``RunupGauge.columns``)."""
+    from ..output.timeseries import read_csv_series
+
+    try:
+        cols, data = read_csv_series(path)
+        i, j = cols.index("runup_shoreline_x_m"), cols.index("runup_m")
+    except (OSError, ValueError) as err:
+        return {"runup_max": None, "runup_max_reason": f"{path}: {err}"}
+    return runup_metrics(data[:, 0], data[:, i], data[:, j])

@@ -123,10 +123,15 @@ class RunFolder:
               take_over: bool = False) -> "RunFolder":
         path = Path(path)
         run_id = run_id or new_run_id()
+        created = None                    # the outermost folder this claim creates
+        for p in [path, *path.parents]:
+            if p.exists():
+                break
+            created = p
         try:
             path.mkdir(parents=True, exist_ok=True)
         except OSError as err:
-            raise RunFolderError(f"output folder '{path}' cannot be created "
+            raise RunFolderError(f"output folder '{path}' cannot be written "
                                  f"({err.strerror or err}); choose another with --out") from None
         if not path.is_dir():
             raise RunFolderError(f"output folder '{path}' is a file; choose another with --out")
@@ -176,8 +181,11 @@ class RunFolder:
                 moved = _move_aside(path, found)
         except BaseException:
             lock.unlink(missing_ok=True)
+            _remove_if_empty(path, created)
             raise
-        return cls(path, run_id, lock, moved, took_over)
+        folder = cls(path, run_id, lock, moved, took_over)
+        folder.created = created
+        return folder
 
     @staticmethod
     def _stale_or_refuse(path: Path, held: dict, take_over: bool) -> dict:
@@ -205,12 +213,29 @@ class RunFolder:
         if held is not None and held.get("run_id") == self.run_id \
                 and held.get("pid") == os.getpid():
             self.lock.unlink(missing_ok=True)
+            _remove_if_empty(self.path, getattr(self, "created", None))
 
     def __enter__(self) -> "RunFolder":
         return self
 
     def __exit__(self, *exc) -> None:
         self.release()
+
+
+def _remove_if_empty(path: Path, created: Path | None) -> None:
+    """Remove ``path`` and its parents up to ``created`` (the folders a claim made) while
+    they are empty: a run that wrote nothing (a case refused at set-up) leaves nothing."""
+    if created is None:
+        return
+    p = path
+    while True:
+        try:
+            p.rmdir()
+        except OSError:
+            return
+        if p == created or p.parent == p:
+            return
+        p = p.parent
 
 
 def _move_aside(path: Path, names: list[str]) -> Path:

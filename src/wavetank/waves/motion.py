@@ -257,7 +257,9 @@ class GoringSolitary:
             peak = _peak_abs_slope(self._spline)
         return {"name": self.name, "theory": w.theory, "method": self.method,
                 "height": float(w.H), "depth": float(w.d), "celerity": float(w.c),
-                "t0": float(self.t0), "t_end": float(self.t_end), "stroke": float(stroke),
+                "t0": float(self.t0),
+                "t_end": float(getattr(self, "motion_end", None) or self.t_end),
+                "integration_end": float(self.t_end), "stroke": float(stroke),
                 "stroke_theory": float(self.stroke_theory), "duration": float(duration),
                 "peak_velocity": float(peak),
                 "peak_velocity_theory": float(self.peak_velocity_theory)}
@@ -611,7 +613,11 @@ def make_motion(spec: Mapping, depth: float, g: float, t_end: float):
         t0 = given.get("t0")
         t0 = _default_t0(wave, 1e-4) if t0 is None else _positive("t0", t0)
         horizon = max(t_end, _default_t_end(wave, t0))
-        return GoringSolitary(wave, t0=t0, t_end=horizon)
+        law = GoringSolitary(wave, t0=t0, t_end=horizon)
+        # the report's t_end is the stroke's end whatever the run's length (the integration
+        # runs to the run's end, ``integration_end``)
+        law.motion_end = _default_t_end(wave, t0)
+        return law
     if kind == "sinusoid":
         return Sinusoid(given["amplitude"], given["period"], ramp=given.get("ramp", 0.0),
                         phase=given.get("phase", 0.0))
