@@ -11,6 +11,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -306,3 +307,341 @@ def test_reduced_standing_wave_runs_fifty_periods(tmp_path, weighting, tau=1.0):
         # measured with τ = 1 s: 1.5–4.9% depending on round-off (see above); the target is 1%
         pytest.xfail(f"the area under the free surface drifted {drift:.2%} (target 1%): the "
                      "particles crowd over long runs (issue #5)")
+
+
+# ---- #31: never lose a run ---------------------------------------------------------------------
+from wavetank.cli import main as cli_main                               # noqa: E402
+from wavetank.output.checkpoint import write_checkpoint                 # noqa: E402
+from wavetank.output.files import OutputError                           # noqa: E402
+from wavetank.output.run_folder import LOCK_NAME, RunFolder, RunFolderError  # noqa: E402
+
+# the built-in standing wave at 20 × 10 cells, 0.3 s: a few seconds
+CLI_SMALL = sum((["--set", o] for o in SMALL + ["time.end=0.3", "checkpoint.interval=0.1",
+                                                "checkpoint.keep=5"]), [])
+
+
+def snapshot_files(folder):
+    """{relative path: bytes} of every file under ``folder``."""
+    return {str(p.relative_to(folder)): p.read_bytes()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def cli(capsys, *argv):
+    rc = cli_main(["run", "--no-progress", *argv])
+    return rc, capsys.readouterr().err
+
+
+def test_a_second_run_into_a_run_folder_is_refused_and_the_first_stays_intact(tmp_path, capsys):
+    out = tmp_path / "r"
+    rc, _ = cli(capsys, "--out", str(out), *CLI_SMALL)
+    assert rc == 0
+    before = snapshot_files(out)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["run_id"] and summary["checkpoint"]
+    rc, err = cli(capsys, "--out", str(out), *CLI_SMALL, "--set", "time.end=0.2")
+    assert rc == 2 and "holds another run" in err and "--overwrite" in err and "--restart" in err
+    assert summary["run_id"] in err                        # it says which run is there
+    assert snapshot_files(out) == before                   # nothing written, nothing deleted
+    # --overwrite moves the earlier run aside, whole, and says where
+    rc, err = cli(capsys, "--out", str(out), *CLI_SMALL, "--set", "time.end=0.2", "--overwrite")
+    assert rc == 0 and "--overwrite: moved" in err
+    aside = [p for p in tmp_path.iterdir() if p.name.startswith("r.old-")]
+    assert len(aside) == 1 and snapshot_files(aside[0]) == before
+    s2 = json.loads((out / "summary.json").read_text())
+    assert s2["run_id"] != summary["run_id"] and s2["t_end"] == pytest.approx(0.2)
+    # the new folder holds only the new run's checkpoints, and summary.json points at one
+    kept = list_checkpoints(out / "checkpoints")
+    assert kept and all(read_checkpoint(k)[1]["run_id"] == s2["run_id"] for k in kept)
+    assert s2["checkpoint"] == str(kept[-1])
+    assert not (out / LOCK_NAME).exists()                  # released
+
+
+def test_checkpoint_retention_deletes_only_its_own_runs_checkpoints(tmp_path):
+    a = {"x": np.zeros(3)}
+    for step in (500, 600):                                # another run, further on
+        write_checkpoint(tmp_path, step, a, {"run_id": "old"}, keep=2)
+    for step in (10, 20, 30):
+        write_checkpoint(tmp_path, step, a, {"run_id": "new"}, keep=2)
+    names = sorted(p.name for p in list_checkpoints(tmp_path))
+    assert names == ["ckpt_000000020.npz", "ckpt_000000030.npz", "ckpt_000000500.npz",
+                     "ckpt_000000600.npz"]
+    assert [p.name for p in list_checkpoints(tmp_path, "new")] == ["ckpt_000000020.npz",
+                                                                     "ckpt_000000030.npz"]
+    # a restart picks the run that wrote last, not the highest step
+    from wavetank.output.checkpoint import latest_checkpoint
+    assert latest_checkpoint(tmp_path).name == "ckpt_000000030.npz"
+
+
+def test_a_live_lock_refuses_at_once_with_the_first_runs_pid(tmp_path, capsys):
+    out = tmp_path / "busy"
+    cmd = [sys.executable, "-m", "wavetank.cli", "run", "--out", str(out), "--no-progress",
+           "--set", "time.end=100", "--set", "output.plots=false"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and not (out / LOCK_NAME).exists():
+            time.sleep(0.05)
+        assert (out / LOCK_NAME).exists()
+        t0 = time.time()
+        rc, err = cli(capsys, "--out", str(out), *CLI_SMALL)
+        assert time.time() - t0 < 5.0                      # before any model is built
+        assert rc == 2 and f"PID {proc.pid}" in err and "in use by another run" in err
+    finally:
+        proc.kill()
+        proc.wait()
+    # the killed run's lock is stale: reported, and taken over only on request
+    rc, err = cli(capsys, "--out", str(out), *CLI_SMALL)
+    assert rc == 2 and "stale lock" in err and f"PID {proc.pid}" in err
+    assert "--take-over-lock" in err
+
+
+def test_a_stale_lock_is_taken_over_on_request(tmp_path, capsys):
+    out = tmp_path / "s"
+    out.mkdir()
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()                                            # a PID that is not running
+    import socket
+    (out / LOCK_NAME).write_text(json.dumps({"pid": gone.pid, "host": socket.gethostname(),
+                                             "run_id": "x", "started": "then"}))
+    with pytest.raises(RunFolderError, match="stale lock"):
+        RunFolder.claim(out)
+    rc, err = cli(capsys, "--out", str(out), *CLI_SMALL, "--set", "time.end=0.1",
+                  "--take-over-lock")
+    assert rc == 0 and f"took over the stale lock of PID {gone.pid}" in err
+    assert not (out / LOCK_NAME).exists()
+
+
+def test_restart_into_another_folder_continues_there_and_leaves_the_first(tmp_path, capsys):
+    a, b, straight = tmp_path / "a", tmp_path / "b", tmp_path / "straight"
+    rc, _ = cli(capsys, "--out", str(a), *CLI_SMALL)
+    assert rc == 0
+    before = snapshot_files(a)
+    rc, err = cli(capsys, "--restart", str(a), "--out", str(b), "--set", "time.end=0.5")
+    assert rc == 0, err
+    assert snapshot_files(a) == before                     # the first run is untouched
+    sb = json.loads((b / "summary.json").read_text())
+    assert sb["t_end"] == pytest.approx(0.5) and sb["restarted_from"].startswith(str(a))
+    assert sb["run_id"] == json.loads((a / "summary.json").read_text())["run_id"]
+    # b holds the whole history: the straight run's energy series
+    rc, _ = cli(capsys, "--out", str(straight), *CLI_SMALL, "--set", "time.end=0.5")
+    assert rc == 0
+    assert (b / "energy.csv").read_text() == (straight / "energy.csv").read_text()
+    # the folder to continue into must be free, and a wrong one leaves nothing behind
+    rc, err = cli(capsys, "--restart", str(a), "--out", str(straight), "--set", "time.end=0.6")
+    assert rc == 2 and "holds another run" in err
+
+
+def test_seconds_per_step_is_the_last_legs(tmp_path):
+    out = tmp_path / "r"
+    s1 = run(None, SMALL + ["time.end=0.2"], out)
+    s2 = run(None, SMALL + ["time.end=0.3"], out, restart=out)
+    assert s2["steps"] == 60 and s2["steps_this_leg"] == 20
+    assert s2["seconds_per_step"] == pytest.approx(s2["wall_seconds"] / 20)
+    assert s2["wall_seconds_all_legs"] >= 0.5 * s1["wall_seconds"] + s2["wall_seconds"]
+
+
+def _dev_full_after(monkeypatch, name, rows):
+    """Make the CSV ``name`` write to /dev/full (ENOSPC, like a full disk) after ``rows``."""
+    from wavetank.output import timeseries
+
+    real = timeseries.CsvSeries.append
+    seen = {"n": 0}
+
+    def append(self, row):
+        if self.path.name == name:
+            seen["n"] += 1
+            if seen["n"] == rows:
+                self._file = open("/dev/full", "w")
+        return real(self, row)
+    monkeypatch.setattr(timeseries.CsvSeries, "append", append)
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+def test_a_full_disk_names_the_file_keeps_the_checkpoint_and_says_how_to_restart(
+        tmp_path, monkeypatch):
+    out = tmp_path / "full"
+    _dev_full_after(monkeypatch, "energy.csv", 12)          # t = 0.275 s (every 0.025 s)
+    with pytest.raises(OutputError) as err:
+        run(None, SMALL + ["checkpoint.interval=0.1"], out)
+    msg = str(err.value)
+    assert "energy.csv" in msg and "No space left on device" in msg and "disk" in msg
+    assert f"--restart {out}" in msg and "last good checkpoint" in msg
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and "energy.csv" in s["reason"]
+    kept = list_checkpoints(out / "checkpoints")
+    assert kept and s["checkpoint"] == str(kept[-1])
+    assert read_checkpoint(kept[-1])[1]["time"] == pytest.approx(0.2)
+    # and the run continues from it once there is space
+    monkeypatch.undo()
+    s2 = run(None, SMALL + ["checkpoint.interval=0.1"], out, restart=out)
+    assert s2["status"] == "completed"
+
+
+def test_a_summary_that_cannot_be_written_is_said(tmp_path, monkeypatch):
+    import errno
+
+    from wavetank import simulation
+
+    real = simulation.atomic_write_json
+
+    def full(path, obj):
+        if Path(path).name == "summary.json":
+            raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        return real(path, obj)
+    monkeypatch.setattr(simulation, "atomic_write_json", full)
+    with pytest.raises(OutputError, match="summary.json could not be written"):
+        run(None, SMALL + ["time.end=0.1"], tmp_path / "r")
+    assert list_checkpoints(tmp_path / "r" / "checkpoints")
+
+
+def test_the_event_clock_jumps_over_tiny_intervals():
+    from wavetank.timestep import EventClock
+
+    c = EventClock(0.0, 10.0, 1e-9)
+    c.every("sample", 1e-12)
+    c.every("out", 0.1)
+    t0 = time.perf_counter()
+    assert c.due("sample", 5.0) and c.due("out", 5.0)
+    assert time.perf_counter() - t0 < 0.1                  # 5e12 intervals, not walked
+    assert 5.0 + 1e-9 < c.next["sample"] <= 5.0 + 1e-9 + 2e-12
+    assert c.next["out"] == pytest.approx(5.1)
+    # the same occurrence the walk one interval at a time finds
+    w = EventClock(0.0, 10.0, 1e-9)
+    w.every("out", 0.1)
+    for t in (0.1, 0.35, 0.4, 2.0000000001, 7.3):
+        w.due("out", t)
+        k = round(w.next["out"] / 0.1)
+        assert w.next["out"] == 0.1 * k and 0.1 * (k - 1) <= t + 1e-9 < 0.1 * k
+
+
+def test_sigterm_stops_a_run_within_seconds(tmp_path):
+    out = tmp_path / "t"
+    cmd = [sys.executable, "-m", "wavetank.cli", "run", "--out", str(out), "--no-progress",
+           "--set", "time.end=100", "--set", "output.plots=false",
+           "--set", "checkpoint.interval=0"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.time() + 180
+        while time.time() < deadline and not (out / "energy.csv").exists():
+            time.sleep(0.1)
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+        proc.wait()
+    assert proc.returncode == 130, err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "interrupted" and f"--restart {out}" in s["reason"]
+    assert list_checkpoints(out / "checkpoints")
+
+
+@pytest.mark.parametrize("case_path,setting,key", [
+    (None, "fluid.gravity=0", "fluid.gravity"),
+    (None, "fluid.gravity=1e-12", "fluid.gravity"),
+    (None, "fluid.gravity=1e30", "fluid.gravity"),
+    (None, "fluid.rho_water=1e-12", "fluid.rho_water"),
+    (None, "fluid.rho_water=1e30", "fluid.rho_water"),
+    (None, "fluid.rho_air=1e30", "fluid.rho_air"),
+    (None, "fluid.rho_air=1e-12", "fluid.rho_air"),
+    (None, "particles.spacing=1e-12", "particles.spacing"),
+    (None, "domain.length=1e30", "domain.length"),
+    (None, "output.interval=1e-12", "output.interval"),
+    (None, "output.fields_interval=1e-12", "output.fields_interval"),
+    (None, "output.particles_interval=1e-12", "output.particles_interval"),
+    (None, 'run.name=""', "run.name"),
+    (None, 'run.name="../elsewhere"', "run.name"),
+    ("cases/solitary_bar.toml", "wavemaker.height=1e-12", "wavemaker.height"),
+    ("cases/solitary_bar.toml", "wavemaker.zone_length=1e-12", "wavemaker.zone_length"),
+    ("cases/regular_intermediate.toml", "wavemaker.period=1e30", "wavemaker.period"),
+    ("cases/regular_intermediate.toml", "wavemaker.period=1e-12", "wavemaker.period"),
+    ("cases/regular_intermediate.toml", "gauges.array=[20.0, 20.0]", "gauges.array"),
+])
+def test_meaningless_values_are_refused_naming_the_key(tmp_path, capsys, case_path, setting,
+                                                         key):
+    out = tmp_path / "out"
+    argv = ([case_path] if case_path else []) + ["--out", str(out), "--set", setting]
+    if setting.startswith("gauges.array"):
+        argv += ["--set", "gauges.x=[1.0, 20.0, 30.0]", "--set", "gauges.near_array=[]"]
+    t0 = time.perf_counter()
+    rc, err = cli(capsys, *argv)
+    assert rc == 2 and key in err and "Traceback" not in err, err
+    assert time.perf_counter() - t0 < 10.0                 # refused at load, not at set-up
+    assert not out.exists()
+    if setting == "particles.spacing=1e-12":
+        assert "GiB" in err and "particles" in err         # the estimate is in the message
+
+
+def test_breaking_metrics_of_a_tiny_wave_do_not_overflow():
+    from wavetank.diagnostics.breaking import ROW_FIELDS, breaking_metrics
+    from wavetank.mesh.bed import BedProfile
+
+    bed = BedProfile(np.array([0.0, 6.0, 12.0, 13.0]), np.array([0.0, 0.0, 0.3, 0.3]))
+    rows = np.zeros((5, len(ROW_FIELDS)))
+    rows[:, 0] = np.arange(5) * 0.1
+    out = breaking_metrics(rows, bed, 0.4, 1e-12, 0.4)
+    assert out["slope_parameter_S0"] > 0.37 and out["breaker_type_predicted"] == "none"
+    assert "breaking_index_grilli_fit" not in out and "breaking_grilli_fit_reason" in out
+    assert out["breaking_time"] is None and "no multi-valued surface" in out[
+        "breaking_time_reason"]
+
+
+def test_standing_wave_figures_need_the_record_they_name():
+    from wavetank.simulation import standing_wave_metrics
+
+    case = load_case(None)
+    T = 3.7372
+    t = np.arange(0.0, 3.9 * T, 0.02)
+    eta = -0.5 * np.cos(2 * np.pi * t / T)
+    e = np.ones((t.size, 2))
+    # the record stops before 4 periods: no amplitude ratio after 4 periods, with the reason
+    m = standing_wave_metrics(case, t, e, eta, 5.0)
+    assert m["period_measured"] == pytest.approx(T, rel=0.01)
+    assert m["amplitude_ratio_after_4_periods"] is None
+    assert "before 4 periods" in m["amplitude_ratio_after_4_periods_reason"]
+    # a failed run measures nothing from its blown-up record
+    m = standing_wave_metrics(case, t, e, eta, 5.0, status="failed")
+    assert m["period_measured"] is None and "failed" in m["period_measured_reason"]
+    t = np.arange(0.0, 4.2 * T, 0.02)
+    m = standing_wave_metrics(case, t, np.ones((t.size, 2)),
+                              -0.5 * np.cos(2 * np.pi * t / T), 5.0)
+    assert m["amplitude_ratio_after_4_periods"] == pytest.approx(1.0, abs=0.01)
+
+
+def test_a_flat_start_normalises_energy_by_a_wave_not_by_noise(tmp_path):
+    s = run(None, SMALL + ["initial.surface=flat", "initial.amplitude=0", "time.end=0.1"],
+            tmp_path / "flat")
+    assert s["status"] == "completed"
+    from wavetank.output.timeseries import read_csv_header
+    cols, e = read_csv_series(tmp_path / "flat" / "energy.csv")
+    scale = 0.25 * 1000 * 9.81 * (0.01 * 5.0) ** 2 * 20.0
+    assert "1%-of-depth" in read_csv_header(tmp_path / "flat" / "energy.csv")["energies"]
+    k = cols.index("potential")
+    assert np.allclose(e[:, k], e[:, cols.index("potential_J_per_m")] / scale)
+    assert np.all(np.abs(e[:, k]) < 1.0)
+
+
+def test_a_solitary_paddles_t_end_is_its_strokes_end_for_any_run_length():
+    from wavetank.waves import make_motion
+
+    spec = {"kind": "solitary", "height": 0.1, "theory": "first_order"}
+    short = make_motion(spec, depth=0.5, g=9.81, t_end=1.0).report()
+    long = make_motion(spec, depth=0.5, g=9.81, t_end=100.0).report()
+    assert short["t_end"] == long["t_end"] and long["integration_end"] == 100.0
+    assert short["stroke"] == pytest.approx(long["stroke"], rel=1e-3)
+
+
+def test_the_run_up_maximum_ignores_a_one_sample_flicker():
+    from wavetank.diagnostics.runup import runup_metrics
+
+    t = np.linspace(0.0, 1.0, 151)
+    R = 0.05 * np.sin(np.pi * t)                   # the swash up and down
+    xs = 8.0 + R / 0.05
+    R_noisy, x_noisy = R.copy(), xs.copy()
+    R_noisy[40::3] = -0.1                          # every third sample drops to the toe
+    x_noisy[40::3] = 6.0
+    R_noisy[75] = 0.09                             # one spike at the top
+    m = runup_metrics(t, x_noisy, R_noisy)
+    assert m["runup_max_raw"] == pytest.approx(0.09)
+    assert m["runup_max"] == pytest.approx(0.05, abs=5e-4)
+    assert m["runup_samples_replaced_by_median"] > 30

@@ -506,9 +506,14 @@ class Simulation:
             self._restore_signal_handlers(old)
             if bar is not None:
                 bar.close()
-            diag.close()
-            if probes_csv is not None:
-                probes_csv.close()
+            try:                               # a full disk may fail the last flush too
+                diag.close()
+                if probes_csv is not None:
+                    probes_csv.close()
+            except OSError as err:
+                if io_error is None:
+                    status, io_error = "failed", err
+                    reason = describe_os_error(err) + f" at t = {model.time:.6g} s"
         wall = _time.perf_counter() - wall0
         sim_state["wall"] += wall
         summary = self._summary(diag, status, reason, wall, n_water0, sim_state)
