@@ -198,8 +198,11 @@ def build_model(case: Case, mesh=None) -> Model:
         model.stretch.check_range(float(X.min()), float(X.max()))
         X0 = float(motion.position(case.time.start))
         if abs(X0) > 1e-9 * case.domain.length:
-            raise ValueError(f"the paddle starts at X = {X0:.6g} m at t = {case.time.start} s; "
-                             "the flume is seeded with the paddle at X = 0: shift the motion")
+            ramp = (f" (wavemaker.ramp = {wm.ramp:g} s: a ramp-up of a period or more starts "
+                    "it at rest)" if wm.motion in ("sinusoid", "regular", "irregular") else "")
+            raise ValueError(f"the paddle starts at X = {X0:.6g} m at t = {case.time.start} s "
+                             "(time.start); the flume is seeded with the paddle at X = 0: "
+                             f"shift the motion ([wavemaker] motion){ramp}")
     model.time = case.time.start
     return model
 

@@ -798,7 +798,7 @@ def _write_paddle_signal(law, out: Path, dt: float) -> None:
     """An irregular paddle's signal (paddle.csv: t, X, U over one repeat) and its components
     (paddle_components.csv: f, wave amplitude, stroke amplitude, phase; the discretised target
     spectrum is S(f) = a² / (2 Δf))."""
-    t, X, U = law.signal(min(dt, law.tp / 40.0))
+    t, X, U = law.signal(max(min(dt, law.tp / 40.0), law.tp / 2000.0))
     with CsvSeries(out / "paddle.csv", ["t", "X", "U"],
                    header={"paddle": f"{law.name} Hs = {law.hs:g} m Tp = {law.tp:g} s "
                            f"gamma = {law.gamma:g} seed = {law.seed}"}) as f:

@@ -28,9 +28,13 @@ BYTES_PER_PARTICLE = 400
 BYTES_PER_CELL = 3000
 
 
+# the most steps a run may plan (a year of steps at 30 ms each)
+MAX_STEPS = 1e9
 # the wavemaker's kd (linear dispersion) and smallest height over the depth it accepts
 KD_RANGE = (0.01, 50.0)
 MIN_RELATIVE_HEIGHT = 1e-3
+MAX_TRAIN_HEIGHT = 0.78             # depth-limited breaking, H/d (McCowan)
+MAX_REPEATS_PER_PEAK = 1e5          # an irregular signal's duration over its peak period
 
 
 def _omega_root(kd: float) -> float:
@@ -382,7 +386,7 @@ class Wavemaker(_Table):
     duration: float | None = Field(None, gt=0, description="irregular: the signal repeats "
                                    "after this (s); sets the frequency step 1/duration; "
                                    "default: the run's length")
-    seed: int = Field(1, description="irregular: random phases")
+    seed: int = Field(1, ge=0, description="irregular: random phases")
     file: str | None = Field(None, description="CSV of t, X (s, m) for motion = 'csv'")
 
     @model_validator(mode="after")
@@ -543,7 +547,7 @@ class Reseed(_Table):
     enabled: bool = True
     min_per_cell: int = Field(4, ge=0)
     max_per_cell: int = Field(200, ge=1)
-    seed: int = 12345
+    seed: int = Field(12345, ge=0)
 
     @model_validator(mode="after")
     def _order(self) -> "Reseed":
@@ -582,6 +586,13 @@ class Time(_Table):
             raise ValueError("time.step = 'fixed' needs time.dt (s)")
         if self.dt_max is not None and self.dt_max < self.dt_min:
             raise ValueError(f"time.dt_max = {self.dt_max} is below time.dt_min = {self.dt_min}")
+        if self.dt is not None and self.dt < self.dt_min:
+            raise ValueError(f"time.dt = {self.dt!r} s is below time.dt_min = {self.dt_min:g} s "
+                             "(the shortest step a run takes); use a longer time.dt")
+        if self.dt is not None and (self.end - self.start) / self.dt > MAX_STEPS:
+            raise ValueError(f"time.dt = {self.dt!r} s takes {(self.end - self.start) / self.dt:.3g}"
+                             f" steps from time.start to time.end, more than {MAX_STEPS:.0e}; "
+                             "use a longer time.dt or a shorter run")
         return self
 
 
@@ -971,11 +982,22 @@ class Case(_Table):
                                  f"{t_hi:.3g} s")
         for key in ("height", "hs"):
             H = getattr(wm, key)
+            if H is not None and wm.motion in ("regular", "irregular") \
+                    and H > MAX_TRAIN_HEIGHT * d:
+                raise ValueError(f"wavemaker.{key} = {H!r} m is more than {MAX_TRAIN_HEIGHT:g} × "
+                                 f"the depth at the paddle ({d:g} m): such a wave breaks at the "
+                                 f"paddle; use wavemaker.{key} ≤ {MAX_TRAIN_HEIGHT * d:.4g}")
             if H is not None and H < MIN_RELATIVE_HEIGHT * d:
                 raise ValueError(f"wavemaker.{key} = {H!r} m is below {MIN_RELATIVE_HEIGHT:g} × "
                                  f"the depth at the paddle ({d:g} m): a wave that small is "
                                  "lost in the particles' noise; use wavemaker."
                                  f"{key} ≥ {MIN_RELATIVE_HEIGHT * d:.3g}")
+        if wm.motion == "irregular" and wm.duration is not None and wm.tp is not None \
+                and wm.duration > MAX_REPEATS_PER_PEAK * wm.tp:
+            raise ValueError(f"wavemaker.duration = {wm.duration!r} s is more than "
+                             f"{MAX_REPEATS_PER_PEAK:.0e} peak periods (wavemaker.tp = {wm.tp:g} s):"
+                             " the signal would need that many components per period; use a "
+                             "duration of the run's length (leave it out) or a few times it")
         Lz = wm.zone_length
         if Lz is not None:
             if self.mesh.kind == "structured":

@@ -141,7 +141,7 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
             # after the groups' arrival: exact for linear waves, where a window that is not
             # one reads the sea's groups (linear theory's irregular_jonswap: 0.90–1.18 of
             # the target at its gauges over 17–70 s)
-            rp = _last_repeat_period(t, wm.duration, t_a)
+            rp = _last_repeat_period(t, _repeat(case), t_a)
             if rp is not None:
                 f1, S1 = wa.spectrum(t[rp], eta[rp, j], segments=1, taper=False)
                 heights[float(xg)] = wa.spectral_hs(f1, S1, 0.3 / T, 3.0 / T)
@@ -184,7 +184,7 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
         # none leaks into its neighbours (whose k differ): linear theory's incident-only
         # records read K_r 0.0005 over the 40–100 s repeat period of irregular_jonswap's
         # array, 0.048 over 10–70 s and 0.055 over 19.6–70 s (a window that is not one)
-        rp = _last_repeat_period(t, wm.duration, t_a)
+        rp = _last_repeat_period(t, _repeat(case), t_a)
         if rp is not None:
             window = rp
         out["array_window_is_repeat_period"] = rp is not None
@@ -234,6 +234,13 @@ def wave_train_figures(case: Case, t: np.ndarray, eta: np.ndarray, gauge_x) -> d
     if far and near:
         out["incident_first_harmonic_far_over_near"] = far / near
     return out
+
+
+def _repeat(case) -> float:
+    """The irregular paddle signal's repeat period: wavemaker.duration, by default the run's
+    end (as ``waves.make_motion`` builds it)."""
+    wm = case.wavemaker
+    return wm.duration if wm.duration is not None else case.time.end
 
 
 def _last_repeat_period(t: np.ndarray, duration: float, t_from: float) -> np.ndarray | None:

@@ -25,6 +25,10 @@ import numpy as np
 from .triangle_mesh import MeshError, TriangleMesh
 
 
+# the case keys that set a paddle's stroke (named in the messages)
+STROKE_KEYS = ("wavemaker.amplitude, wavemaker.height or wavemaker.hs, or the period "
+               "wavemaker.period / tp, or the wavemaker.file record")
+
 class PistonStretch:
     def __init__(self, mesh: TriangleMesh, far_wall_x: float | None = None,
                  zone_length: float | None = None, hinge_y: float | None = None,
@@ -137,7 +141,7 @@ class PistonStretch:
                    else "a longer flume (domain.length)")
             raise MeshError(f"the piston reaches X = {X_max:.4g} m, within 5% of the end of "
                             f"{what}: cells would be crushed; use {fix} or a shorter stroke "
-                            "([wavemaker] motion)")
+                            f"([wavemaker] motion: {STROKE_KEYS})")
         for X in (X_min, X_max):
             nodes = self.nodes_at(X / top)
             p = nodes[self.mesh.triangles]
@@ -146,4 +150,4 @@ class PistonStretch:
             if np.any(a <= 0):
                 c = int(np.flatnonzero(a <= 0)[0])
                 raise MeshError(f"the paddle at X = {X:.4g} m would turn cell {c} inside out; "
-                                "use a shorter stroke ([wavemaker] motion)")
+                                f"use a shorter stroke ([wavemaker] motion: {STROKE_KEYS})")
