@@ -612,7 +612,10 @@ def make_motion(spec: Mapping, depth: float, g: float, t_end: float):
         wave = _THEORY[theory](H, depth, g)
         t0 = given.get("t0")
         t0 = _default_t0(wave, 1e-4) if t0 is None else _positive("t0", t0)
-        horizon = max(t_end, _default_t_end(wave, t0))
+        # past 100 strokes' ends the paddle is still to round-off (a longer run's paddle then
+        # holds its place), so an ODE to a very late time.end is not integrated to there
+        motion_end = _default_t_end(wave, t0)
+        horizon = min(max(t_end, motion_end), 100.0 * motion_end)
         law = GoringSolitary(wave, t0=t0, t_end=horizon)
         # the report's t_end is the stroke's end whatever the run's length (the integration
         # runs to the run's end, ``integration_end``)
