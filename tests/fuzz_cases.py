@@ -44,7 +44,13 @@ def shipped_cases(root: Path = ROOT) -> list[tuple[str, Path | None]]:
     return cases
 
 
+RESOLVED = False       # --resolved: mutate the resolved case (every default filled in)
+
+
 def case_data(path: Path | None) -> dict:
+    if RESOLVED:
+        from wavetank import load_case
+        return load_case(path).model_dump(mode="json", exclude_none=True)
     if path is None:
         from importlib import resources
         return tomllib.loads(resources.files("wavetank").joinpath("default_case.toml")
@@ -256,6 +262,8 @@ def _tb(err: BaseException) -> str:
 
 # ---- the worker ---------------------------------------------------------------------------
 def _worker(conn, run: bool, workdir: str, mem_bytes: int) -> None:
+    global RESOLVED
+    RESOLVED = bool(os.environ.get("WAVETANK_FUZZ_RESOLVED"))
     try:
         import resource
         resource.setrlimit(resource.RLIMIT_AS, (mem_bytes, mem_bytes))
@@ -371,13 +379,19 @@ def fuzz(run: bool, selected: list[dict], timeout: float, workdir: str,
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", default="fuzz_cases.json", help="JSON of the counts")
+    ap.add_argument("--out", default="fuzz_cases.json", help="JSON of the counts and of "
+                    "every failing job")
     ap.add_argument("--runs", default="all", help="two-step runs: 'all' accepted mutations, "
                     "N (a deterministic sample of N of them) or 0")
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per job")
     ap.add_argument("--cases", default="", help="comma-separated case names (default: all)")
     ap.add_argument("--workdir", default=None, help="folder for the runs' outputs")
+    ap.add_argument("--resolved", action="store_true", help="mutate every leaf of the "
+                    "resolved cases (the defaults filled in), not only those the files set")
     a = ap.parse_args(argv)
+    global RESOLVED
+    RESOLVED = a.resolved
+    os.environ["WAVETANK_FUZZ_RESOLVED"] = "1" if a.resolved else ""
     import tempfile
 
     cases = [c for c in a.cases.split(",") if c] or None
@@ -394,7 +408,7 @@ def main(argv=None) -> int:
                                                                          "failures": []}
     val.pop("outcomes")
     runs.pop("outcomes", None)
-    result = {"validation": val, "runs": runs, "cases": [c for c, _ in shipped_cases()
+    result = {"resolved": a.resolved, "validation": val, "runs": runs, "cases": [c for c, _ in shipped_cases()
                                                           if not cases or c in cases],
               "mutation_kinds": list(MUTATIONS), "timeout_s": a.timeout}
     Path(a.out).write_text(json.dumps(result, indent=1) + "\n")
