@@ -645,3 +645,17 @@ def test_the_run_up_maximum_ignores_a_one_sample_flicker():
     assert m["runup_max_raw"] == pytest.approx(0.09)
     assert m["runup_max"] == pytest.approx(0.05, abs=5e-4)
     assert m["runup_samples_replaced_by_median"] > 30
+
+
+def test_a_lock_being_written_counts_as_taken_and_a_refused_claim_leaves_no_folder(tmp_path):
+    out = tmp_path / "c"
+    out.mkdir()
+    (out / LOCK_NAME).write_text("")              # another run between creating and writing
+    with pytest.raises(RunFolderError, match="being claimed by another run"):
+        RunFolder.claim(out)
+    new = tmp_path / "deep" / "new"
+    (tmp_path / "src").mkdir()
+    (tmp_path / "src" / "summary.json").write_text("{}")
+    f = RunFolder.claim(new)                       # a claim that writes nothing ...
+    f.release()
+    assert not (tmp_path / "deep").exists()        # ... leaves nothing behind

@@ -189,6 +189,15 @@ class RunFolder:
 
     @staticmethod
     def _stale_or_refuse(path: Path, held: dict, take_over: bool) -> dict:
+        if not held:
+            try:
+                age = time.time() - (path / LOCK_NAME).stat().st_mtime
+            except OSError:
+                age = 0.0
+            if age < 10.0:                  # another run is writing its lock right now
+                raise RunFolderError(f"output folder '{path}' is being claimed by another run "
+                                     f"(its lock {path / LOCK_NAME} was just created); wait "
+                                     "for it or choose another --out")
         pid, host = held.get("pid"), held.get("host")
         here = socket.gethostname()
         alive = isinstance(pid, int) and host == here and _pid_alive(pid)
