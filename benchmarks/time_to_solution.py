@@ -78,7 +78,7 @@ def main(argv=None) -> dict:
         path, over, paper = RUNS[name]
         case = load_case(ROOT / path, over + ["output.progress=false"] + args.overrides)
         t0 = time.perf_counter()
-        s = Simulation(case, Path(args.out) / name).run()
+        s = Simulation(case, Path(args.out) / name, overwrite=True).run()
         total = time.perf_counter() - t0
         r = {k: s.get(k) for k in KEEP}
         cols, e = read_csv_series(Path(args.out) / name / "energy.csv")

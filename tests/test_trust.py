@@ -237,7 +237,9 @@ def test_a_mesh_turned_inside_out_stops_the_run(tmp_path):
     model = build_model(case)
     real = model.wavemaker
 
-    class Runaway:                       # the real paddle until t = 0.5 s, then past the far wall
+    from wavetank.waves.wavemaker import NoFeedback
+
+    class Runaway(NoFeedback):           # the real paddle until t = 0.5 s, then past the far wall
         velocity, report, t0 = real.velocity, real.report, real.t0
 
         def position(self, t):
@@ -587,7 +589,7 @@ def test_breaking_metrics_of_a_tiny_wave_do_not_overflow():
 
 
 def test_standing_wave_figures_need_the_record_they_name():
-    from wavetank.simulation import standing_wave_metrics
+    from wavetank.analyses import standing_wave_metrics
 
     case = load_case(None)
     T = 3.7372

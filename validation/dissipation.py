@@ -142,7 +142,7 @@ def run_one(variant: str, level: str, out: Path, overrides: list[str], sample: f
         f"mesh.nx={nx}", f"mesh.ny={ny}", f"particles.spacing={dxp}", f"time.dt={dt}",
         "time.step=fixed", "output.fields_interval=0", "output.particles_interval=0",
         "output.progress=false", "output.plots=false", *overrides])
-    sim = Simulation(case, out)
+    sim = Simulation(case, out, overwrite=True)
     rec = Recorder(case, sample, dt)
     rec(sim.model)                                   # t = 0, before the first step
     sim.add_callback(rec.every, rec)

@@ -97,7 +97,7 @@ def main(argv=None) -> int:
             name = f"h{h}_{v}"
             case = load_case(ROOT / "cases" / f"solitary_flat_h{h}.toml",
                              VARIANTS[v] + args.overrides)
-            s = Simulation(case, out / name).run()
+            s = Simulation(case, out / name, overwrite=True).run()
             report[name] = {k: s.get(k) for k in KEYS}
             report[name]["derived"] = _derived(s)
             report_path.write_text(json.dumps(report, indent=2))

@@ -60,7 +60,7 @@ def main(argv=None) -> int:
                 and json.loads(done.read_text()).get("status") == "completed"):
             summary = json.loads(done.read_text())
         else:
-            summary = Simulation(case, out / w).run()
+            summary = Simulation(case, out / w, overwrite=True).run()
         results[w] = {k: summary.get(k) for k in KEYS}
         _, g = read_csv_series(out / w / "gauges.csv")
         cols, e = read_csv_series(out / w / "energy.csv")

@@ -217,7 +217,7 @@ def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
                          decay_case(kd, per_height, wavelengths, refine=refine)
                          + list(overrides))
         name = f"decay_kd{kd:g}" + (f"_{tag}" if tag else "")
-        s = Simulation(case, out / name).run()
+        s = Simulation(case, out / name, overwrite=True).run()
         r = {k: s.get(k) for k in DECAY_KEYS}
         far, near = r.get("incident_height_at_array"), r.get("incident_height_near_array")
         if far and near:
@@ -245,7 +245,7 @@ def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None =
                              sweep_case(kd, paddle, per_height=per_height, refine=refine)
                              + list(overrides))
             name = f"{paddle}_kd{kd:g}" + (f"_{tag}" if tag else "")
-            s = Simulation(case, out / f"sweep_{name}").run()
+            s = Simulation(case, out / f"sweep_{name}", overwrite=True).run()
             h = s.get("height_at_gauges", {})
             r = {"status": s["status"], "kd": s.get("kd"), "paddle": paddle,
                  "target_height": s.get("target_height"),
@@ -341,7 +341,7 @@ def main(argv=None) -> int:
         case = load_case(ROOT / "cases" / f"{name}.toml",
                          ["output.progress=false"] + args.overrides)
         entry = name + (f"_{args.tag}" if args.tag else "")
-        s = Simulation(case, out / entry).run()
+        s = Simulation(case, out / entry, overwrite=True).run()
         r = {k: s.get(k) for k in KEYS}
         r["linear_theory"] = linear_theory(case, gauge_positions(out / entry))
         r["nls_theory"] = nls_theory(case, gauge_positions(out / entry))
