@@ -59,7 +59,11 @@ def run_point(name: str, base: str | None, overrides: list[str], run_dir: str, l
     its summary) if the process that started it dies."""
     cmd = [sys.executable, "-m", "wavetank.sweep.child", "run", "--no-progress"]
     if restart:
-        cmd += ["--restart", run_dir]
+        # the folder is this sweep's point: a lock left in it is the killed child's (the
+        # kernel repeats the parent-death SIGTERM for each of the parent's threads, and a
+        # repeat after the run's handlers are gone ends the child before it unlocks); a live
+        # run's lock is still refused
+        cmd += ["--restart", run_dir, "--take-over-lock"]
     else:
         cmd += ([base] if base else []) + ["--out", run_dir]
         for ov in overrides:
