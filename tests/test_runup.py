@@ -86,3 +86,8 @@ def test_reduced_solitary_runup_follows_synolakis(tmp_path):
     assert m["runup_above_rest_over_synolakis_toe"] == pytest.approx(1.0, abs=0.25)
     assert m["runup_max"] > 3 * abs(m["runup_at_rest"])
     assert R.min() < 0.0 < R.max()             # run-up, then run-down below the still line
+    # the summary's maximum (the Runup analysis: the 3-sample running median of the same
+    # record) drops single-sample flickers only, so on this non-breaking swash it stays near
+    # the raw maximum
+    assert s["runup_max_raw"] == pytest.approx(float(np.nanmax(R)))
+    assert 0.9 * s["runup_max_raw"] <= s["runup_max"] <= s["runup_max_raw"]
