@@ -13,7 +13,7 @@ HERE = Path(__file__).resolve().parent
 
 def main(overrides, out="runs/flume_api"):
     case = wavetank.load_case(HERE / "piston_flume.toml", overrides)
-    summary = wavetank.Simulation(case, out).run()         # the same run as `wavetank run`
+    summary = wavetank.Simulation(case, out, overwrite=True).run()   # as `wavetank run --overwrite`
     run = wavetank.open_run(out)
     eta = run.gauges.iloc[:, 0]                             # the first gauge, one λ out
     print(f"{summary['status']}: {len(run.gauges)} samples; first gauge η from "

@@ -82,7 +82,7 @@ VARIANTS = {
 def run_one(name: str, overrides: list[str], out: Path) -> dict:
     case = load_case(CASE, ["output.progress=false", "output.plots=false",
                             "checkpoint.interval=0", *VARIANTS[name], *overrides])
-    sim = Simulation(case, out / name)
+    sim = Simulation(case, out / name, overwrite=True)
     rec = Recorder(case, 0.02, case.time.dt)
     rec(sim.model)
     sim.add_callback(rec.every, rec)

@@ -99,7 +99,7 @@ def main(argv=None) -> int:
         "output.particles_interval=0", "output.progress=false", "output.plots=false",
         *args.overrides])
     out = Path(args.out) / f"{args.variant}_{args.tag}"
-    sim = Simulation(case, out / "run")
+    sim = Simulation(case, out / "run", overwrite=True)
     # sample by steps of the smallest step the run can take (a fixed Δt: that step)
     rec = Recorder(case, args.sample, case.time.dt)
     rec(sim.model)

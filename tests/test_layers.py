@@ -33,6 +33,9 @@ LAYERS = [
     {"cli", "__init__", "__main__"},
 ]
 RANK = {part: i for i, layer in enumerate(LAYERS) for part in layer}
+# modules that belong with another part than their folder's: the sweep's child process is an
+# entry point that runs the CLI (``python -m wavetank.sweep.child run ...``)
+MODULE_PART = {"wavetank.sweep.child": "cli"}
 
 
 def _part(module: str) -> str:
@@ -81,6 +84,7 @@ def _violations() -> list[str]:
         here = _part(src) if src != "wavetank" else "__init__"
         if path.parent == SRC and path.stem not in ("__init__",):
             here = path.stem
+        here = MODULE_PART.get(src, here)
         assert here in RANK, f"{path}: add '{here}' to a layer in tests/test_layers.py"
         for line, mod in _imports(path):
             there = _part(mod)

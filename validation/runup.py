@@ -40,7 +40,7 @@ def main(argv=None) -> dict:
     tag = "_reduced" if args.reduced else ""
     out_dir = Path(args.out or HERE / "out" / f"runup{tag}")
     case = load_case(CASE, (REDUCED if args.reduced else []) + args.set)
-    s = Simulation(case, out_dir).run()
+    s = Simulation(case, out_dir, overwrite=True).run()
     m, (t, R, xs) = runup_metrics(out_dir, case)
     m.update(status=s["status"], wall_seconds=s["wall_seconds"], steps=s["steps"],
              particles=s["particles"], cells=s["cells"], volume_drift=s.get("volume_drift"),

@@ -85,7 +85,7 @@ def main(argv=None) -> dict:
         return old
 
     t_build = time.perf_counter()
-    sim = Simulation(case, out_dir)
+    sim = Simulation(case, out_dir, overwrite=True)
     build_s = time.perf_counter() - t_build
     model = sim.model
     ppc = model.particles.n / model.mesh.n_cells

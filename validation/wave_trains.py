@@ -128,7 +128,7 @@ def main(argv=None) -> int:
         case = load_case(ROOT / "cases" / f"{name}.toml",
                          ["output.progress=false"] + args.overrides)
         entry = name + (f"_{args.tag}" if args.tag else "")
-        s = Simulation(case, out / entry).run()
+        s = Simulation(case, out / entry, overwrite=True).run()
         r = {k: s.get(k) for k in KEYS}
         r["linear_theory"] = linear_theory(case, gauge_positions(out / entry))
         r["nls_theory"] = nls_theory(case, gauge_positions(out / entry))

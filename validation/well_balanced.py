@@ -110,7 +110,7 @@ def run_standing(tag, balance, amplitude=0.5, extra=(), end=15.0):
     folder = Path("/tmp/well_balanced") / f"{tag}_{balance}"
     case = load_case(None, [f"solver.balance={balance}", f"initial.amplitude={amplitude}",
                             f"time.end={end}", *QUIET, *extra])
-    s = Simulation(case, folder).run()
+    s = Simulation(case, folder, overwrite=True).run()
     keys = ("period_theory", "period_measured", "fundamental_amplitude", "fundamental_decay_rate",
             "energy_loss_after_4_periods", "amplitude_ratio_after_4_periods",
             "seconds_per_step", "surface_noise", "phase_seconds")
@@ -129,7 +129,7 @@ def run_solitary(balance, extra=()):
     """The reduced Table 2 of tests/test_wavemaker.py (H/d = 0.2)."""
     case = load_case("cases/solitary_flat_h020.toml", [*SOLITARY, f"solver.balance={balance}",
                                                        *extra])
-    s = Simulation(case, Path("/tmp/well_balanced") / f"solitary_{balance}").run()
+    s = Simulation(case, Path("/tmp/well_balanced") / f"solitary_{balance}", overwrite=True).run()
     r = {k: s.get(k) for k in ("height_at_gauges", "celerity_measured", "seconds_per_step",
                                "surface_noise", "phase_seconds")}
     from wavetank.waves import exact_celerity

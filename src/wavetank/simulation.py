@@ -15,8 +15,11 @@ ParaView series ``fields.pvd`` (mesh: pressure, velocity, density) and ``particl
     sim.add_callback(Every(10), lambda model: print(model.time))
     sim.add_writer(MyWriter())          # a wavetank.writers.Writer: name, schedule, write
 
-A blow-up stops the run with a message naming the step, time, cause and place, and still
-writes ``summary.json`` with ``"status": "failed"``.
+The output folder is claimed for the run (``output.run_folder``): a lock, and no other run's
+files (``overwrite=True`` moves them aside). A blow-up stops the run with a message naming the
+step, time, cause and place, and still writes ``summary.json`` with ``"status": "failed"``; an
+I/O error (a full disk) does the same where it can and raises ``OutputError`` naming the file,
+the last good checkpoint and the restart command.
 """
 from __future__ import annotations
 
@@ -36,7 +39,8 @@ from .guard import Guard
 from .model import BlowUpError, Model
 from .output.checkpoint import (CheckpointError, latest_checkpoint, list_checkpoints,
                                 read_checkpoint)
-from .output.files import atomic_write_json, atomic_write_text
+from .output.files import OutputError, atomic_write_json, atomic_write_text, describe_os_error
+from .output.run_folder import RunFolder, copy_history, new_run_id
 from .output.progress import one_blas_thread
 from .particles import AIR, WATER
 from .schedules import Every, RunClock, Schedule
@@ -93,11 +97,16 @@ class Simulation:
 
     After every step, in order: the guard; the writers (``add_writer`` appends to them); the
     callbacks (``add_callback``); the checkpoint; the signal check and the progress bar.
-    ``stop(status, reason)`` from a callback ends the run after the step."""
+    ``stop(status, reason)`` from a callback ends the run after the step.
+
+    ``run()`` claims ``out_dir`` first (``output.run_folder.RunFolder``; ``overwrite`` and
+    ``take_over_lock`` as ``--overwrite`` and ``--take-over-lock``), unless the caller has
+    claimed it and passes the claim as ``folder``."""
 
     def __init__(self, case: Case, out_dir: str | Path | None = None,
                  model: Model | None = None, progress: bool | None = None,
-                 restart: str | Path | None = None):
+                 restart: str | Path | None = None, overwrite: bool = False,
+                 take_over_lock: bool = False, folder: RunFolder | None = None):
         self.case = case
         self.out = Path(out_dir if out_dir is not None else Path("runs") / case.run.name)
         self.model = model if model is not None else build_model(case)
@@ -135,6 +144,11 @@ class Simulation:
         self.stop_signal: int | None = None
         self.status: str | None = None
         self.reason: str | None = None
+        self.io_error: OSError | None = None
+        # the run's id (a restart continues its checkpoint's), in checkpoints and the summary
+        self.run_id = ((self._ckpt[1].get("run_id") if self._ckpt is not None else None)
+                       or (folder.run_id if folder is not None else None) or new_run_id())
+        self.folder, self._overwrite, self._take_over = folder, overwrite, take_over_lock
 
     def add_writer(self, writer: Writer) -> None:
         """Attach an output (a :class:`wavetank.writers.Writer`): it writes after the case's
@@ -168,6 +182,29 @@ class Simulation:
     # ---- the run ----------------------------------------------------------------------
     @one_blas_thread
     def run(self) -> dict:
+        """Claim the output folder (a lock, no other run's files), run, release it. A restart
+        into another folder starts that folder with the run's history (``copy_history``)."""
+        claimed = self.folder is None
+        if claimed:
+            self.folder = RunFolder.claim(self.out, self.run_id,
+                                          restart=self._ckpt is not None
+                                          and self._restart_dir() == self.out.resolve(),
+                                          overwrite=self._overwrite, take_over=self._take_over)
+        try:
+            if self._ckpt is not None and self._restart_dir() != self.out.resolve():
+                copy_history(self._restart_dir(), self.out, self.restart_from)
+            return self._run()
+        finally:
+            if claimed:
+                self.folder.release()
+                self.folder = None
+
+    def _restart_dir(self) -> Path:
+        """The folder of the run a restart continues."""
+        ck = Path(self.restart_from).resolve()
+        return ck.parent.parent if ck.parent.name == "checkpoints" else ck.parent
+
+    def _run(self) -> dict:
         model, tm = self.model, self.case.time
         actions = self._open()
         try:
@@ -192,12 +229,23 @@ class Simulation:
         except KeyboardInterrupt:
             self.status = "interrupted"
             self.reason = f"interrupted by the user at t = {model.time:.6g} s"
+        except OSError as err:                 # a full disk, a folder gone: name the file
+            self._io_failed(err)
         finally:
             for c in self._callbacks():
                 c.close(self)
             for w in self.writers:
-                w.close()
+                try:                           # a full disk may fail the last flush too
+                    w.close()
+                except OSError as err:
+                    self._io_failed(err)
         return self._finish_run()
+
+    def _io_failed(self, err: OSError) -> None:
+        """The run stops as failed on its first I/O error (later ones follow from it)."""
+        if self.io_error is None:
+            self.io_error, self.status = err, "failed"
+            self.reason = describe_os_error(err) + f" at t = {self.model.time:.6g} s"
 
     def _next_dt(self) -> tuple[float, float | None, float | None]:
         """Δt for the next step, the adaptive rule's value, and the event it lands on."""
@@ -240,14 +288,6 @@ class Simulation:
         on a restart put everything back as the checkpoint has it. Returns what acts after
         each step, in order."""
         case, model, out, tm = self.case, self.model, self.out, self.case.time
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-            probe = out / ".write_test"
-            probe.write_text("")
-            probe.unlink()
-        except OSError as err:
-            raise OSError(f"output folder '{out}' cannot be written ({err.strerror}); "
-                          "choose another with --out") from None
         atomic_write_text(out / "case.toml", case_to_toml(case))
         events = EventClock(tm.start, tm.end, self.tol)
         for w in self.writers + [self.checkpointer]:
@@ -275,6 +315,7 @@ class Simulation:
             self.n_water0 = int(meta["n_water0"])
         else:
             self.n_water0 = model.particles.count(WATER)
+        self.steps_before = self.clock.steps_run        # the earlier legs' steps
         self.resume_until = model.time + 0.25 * self.clock.dt_prev
         self.reference = Reference.of(case, model, meta["reference"] if meta else None)
         self.guard = Guard(case, model, self.reference.energy0)
@@ -299,7 +340,7 @@ class Simulation:
         return RunRecord(self.case, t, e, eta, self.reference.gauge_x,
                          self.reference.still_depth, sv, ws["profile"].profiles,
                          ws["breaking"].array() if "breaking" in ws else None,
-                         getattr(self.model.wavemaker, "t0", None), self.out)
+                         getattr(self.model.wavemaker, "t0", None), self.out, self.status)
 
     def _finish_run(self) -> dict:
         wall = _time.perf_counter() - self.wall0
@@ -310,14 +351,29 @@ class Simulation:
         summary.update(figures)
         if errors:
             summary["analysis_errors"] = errors
-        kept = list_checkpoints(self.out / "checkpoints")
+        summary["run_id"] = self.run_id
+        kept = list_checkpoints(self.out / "checkpoints", self.run_id)
         summary["checkpoint"] = str(kept[-1]) if kept else None
-        atomic_write_json(self.out / "summary.json", summary)
-        if self.case.output.plots and len(rec.t) > 2:
-            errors = self._plots(rec, summary)
-            if errors:
-                summary.setdefault("analysis_errors", {}).update(errors)
-                atomic_write_json(self.out / "summary.json", summary)
+        try:
+            atomic_write_json(self.out / "summary.json", summary)
+            summary_note = f"summary.json has \"status\": \"{self.status}\""
+        except OSError as err:
+            summary_note = f"summary.json could not be written ({describe_os_error(err)})"
+            if self.io_error is None:
+                self.io_error, self.status, self.reason = err, "failed", describe_os_error(err)
+        if self.case.output.plots and len(rec.t) > 2 and self.io_error is None:
+            try:
+                errors = self._plots(rec, summary)
+                if errors:
+                    summary.setdefault("analysis_errors", {}).update(errors)
+                    atomic_write_json(self.out / "summary.json", summary)
+            except OSError as err:
+                self.io_error, self.status, self.reason = err, "failed", describe_os_error(err)
+        if self.io_error is not None:
+            where = (f"the last good checkpoint is '{kept[-1]}'; continue with: wavetank run "
+                     f"--restart {self.out}" if kept else "no checkpoint was kept")
+            raise OutputError(f"{self.reason}\n(outputs so far are in '{self.out}'; "
+                              f"{summary_note}; {where})", summary)
         if self.status == "failed":
             where = (f"; the last good checkpoint is '{kept[-1]}'" if kept else "")
             raise BlowUpError(f"{self.reason}\n(outputs so far are in '{self.out}', "
@@ -342,7 +398,8 @@ class Simulation:
             "t_end": float(model.time),
             "wall_seconds": wall, "wall_seconds_all_legs": c.wall,
             "restarted_from": str(self.restart_from) if self.restart_from else None,
-            "seconds_per_step": wall / max(c.steps_run, 1),
+            "steps_this_leg": c.steps_run - self.steps_before,
+            "seconds_per_step": wall / max(c.steps_run - self.steps_before, 1),
             "phase_seconds": {k: round(v, 3) for k, v in model.timer.seconds.items()},
             "threads": _threads(),
             "volume_drift": float((vol[-1] - vol[0]) / vol[0]) if len(vol) else None,

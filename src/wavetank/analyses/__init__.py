@@ -4,6 +4,7 @@ guarded: an error goes under ``analysis_errors`` in the summary, never a traceba
 from .base import Analysis, run_analyses, run_plots
 from .breaking import Breaking
 from .record import RunRecord
+from .runup import Runup
 from .solitary import Solitary, solitary_metrics
 from .standing_wave import StandingWave, standing_wave_metrics
 from .wave_train import WaveTrain
@@ -11,9 +12,9 @@ from .wave_train import WaveTrain
 
 def default_analyses() -> list[Analysis]:
     """In the order their keys enter the summary."""
-    return [Breaking(), Solitary(), WaveTrain(), StandingWave()]
+    return [Breaking(), Runup(), Solitary(), WaveTrain(), StandingWave()]
 
 
 __all__ = ["Analysis", "RunRecord", "run_analyses", "run_plots", "default_analyses",
-           "Breaking", "Solitary", "WaveTrain", "StandingWave", "solitary_metrics",
+           "Breaking", "Runup", "Solitary", "WaveTrain", "StandingWave", "solitary_metrics",
            "standing_wave_metrics"]

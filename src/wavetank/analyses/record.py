@@ -2,6 +2,7 @@
 or read back from its output folder (``RunRecord.from_files``)."""
 from __future__ import annotations
 
+import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,7 +18,9 @@ class RunRecord:
     """``t``: sample times; ``energy``: (kinetic, potential, water area) per sample, the
     energies normalised as in energy.csv; ``eta``: η per sample and gauge; ``profiles``:
     {t: (x, η)}; ``breaking``: the breaking detector's rows (cases with a bed; None when read
-    from files); ``paddle_t0``: the solitary paddle's start time (None without one)."""
+    from files); ``paddle_t0``: the solitary paddle's start time (None without one);
+    ``status``: how the run ended ("completed", "failed", ...; from files, summary.json's, None
+    without one)."""
     case: Case
     t: np.ndarray
     energy: np.ndarray
@@ -29,6 +32,7 @@ class RunRecord:
     breaking: np.ndarray | None = None
     paddle_t0: float | None = None
     out: Path | None = None
+    status: str | None = None
 
     def gauge(self, x: float) -> np.ndarray:
         """η(t) at the gauge at x (which must be one of the run's)."""
@@ -71,4 +75,9 @@ class RunRecord:
             from ..waves.paddle_law import motion_from_case
 
             t0 = motion_from_case(case).t0
-        return cls(case, t, energy, eta, xs, still, sv, profiles, None, t0, d)
+        status = None
+        try:
+            status = json.loads((d / "summary.json").read_text(encoding="utf-8")).get("status")
+        except (OSError, ValueError, AttributeError):
+            pass
+        return cls(case, t, energy, eta, xs, still, sv, profiles, None, t0, d, status)

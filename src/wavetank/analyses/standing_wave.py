@@ -7,8 +7,12 @@ from ..diagnostics import analysis
 from .base import Analysis
 
 
-def standing_wave_metrics(case, t, e, eta_mid, depth) -> dict:
-    """Period (fit over the whole record), energy loss and 4th-crest amplitude after 4 periods."""
+def standing_wave_metrics(case, t, e, eta_mid, depth, status: str | None = "completed") -> dict:
+    """Period (fit over the whole record), energy loss and 4th-crest amplitude after 4 periods.
+
+    A figure the record cannot give is None with its reason in ``<figure>_reason``: a run that
+    failed (its record ends in a blow-up) measures nothing; the amplitude ratio and the energy
+    loss after 4 periods need a record of 4 periods."""
     g = case.fluid.gravity
     k = case.initial.wavenumber(case.domain.length)
     T = analysis.standing_wave_period(k, depth, g)
@@ -20,7 +24,16 @@ def standing_wave_metrics(case, t, e, eta_mid, depth) -> dict:
            "period_measured": None, "energy_loss_after_4_periods": None,
            "amplitude_ratio_after_4_periods": None, "fundamental_amplitude": None,
            "fundamental_decay_rate": None}
+    measured = ("period_measured", "fundamental_amplitude", "fundamental_decay_rate",
+                "energy_loss_after_4_periods", "amplitude_ratio_after_4_periods")
+    if status == "failed":
+        for k in measured:
+            out[f"{k}_reason"] = "the run failed: its record ends in the blow-up"
+        return out
     if len(t) < 10 or t[-1] - t[0] < T:
+        for k in measured:
+            out[f"{k}_reason"] = (f"the record ({t[-1] - t[0] if len(t) else 0:.3g} s) is "
+                                  f"shorter than a period ({T:.4g} s)")
         return out
     w = 2 * math.pi / T
     w2 = math.sqrt(2 * k * g * math.tanh(2 * k * depth))
@@ -32,6 +45,11 @@ def standing_wave_metrics(case, t, e, eta_mid, depth) -> dict:
     if t[-1] >= 4 * T:
         out["energy_loss_after_4_periods"] = float(1.0 - analysis.value_at(t, total, 4 * T)
                                                    / total[0])
+    else:
+        for k in ("energy_loss_after_4_periods", "amplitude_ratio_after_4_periods"):
+            out[f"{k}_reason"] = (f"the record ends at t = {t[-1]:.4g} s, before 4 periods "
+                                  f"(4 T = {4 * T:.4g} s)")
+        return out
     # at x = L/2 the surface starts in a trough (cos(kL/2) = -1 for k = 2π/L); crests at
     # T/2, 3T/2, ...: the 4th crest is near 3.5 T
     tc, ec = analysis.crests(t, eta_mid)
@@ -40,6 +58,9 @@ def standing_wave_metrics(case, t, e, eta_mid, depth) -> dict:
     if len(tc) >= 4:
         out["amplitude_ratio_after_4_periods"] = float(ec[3] / case.initial.amplitude)
         out["fourth_crest_time"] = float(tc[3])
+    else:
+        out["amplitude_ratio_after_4_periods_reason"] = (
+            f"{len(tc)} crests above 0.2 a at x = L/2 in 4 periods (the ratio takes the 4th)")
     return out
 
 
@@ -52,7 +73,8 @@ class StandingWave(Analysis):
     def figures(self, record) -> dict:
         c = record.case
         return standing_wave_metrics(c, record.t, record.energy,
-                                     record.gauge(0.5 * c.domain.length), record.still_depth)
+                                     record.gauge(0.5 * c.domain.length), record.still_depth,
+                                     status=record.status)
 
     def gauge_theory(self, record):
         c = record.case

@@ -16,6 +16,42 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 # mesh.diagonal = "switching": steps per turn when the case gives none (T/16 at Δt = T/800)
 SWITCH_STEPS = 50
+# the physically sane ranges the case is held to (m, kg/m³, m/s², ρ_air/ρ_water)
+DOMAIN_RANGE = (1e-3, 1e5)
+RHO_WATER_RANGE = (1.0, 1e5)
+DENSITY_RATIO_RANGE = (1e-6, 0.5)
+GRAVITY_RANGE = (1e-2, 1e3)
+# the memory a run takes, per particle and per cell (B; the particle arrays, the transfer's
+# and the shift's work arrays, the sorted copies; the mesh, its operators and the pressure
+# factorisation)
+BYTES_PER_PARTICLE = 400
+BYTES_PER_CELL = 3000
+
+
+# the most steps a run may plan (a year of steps at 30 ms each)
+MAX_STEPS = 1e9
+# the wavemaker's kd (linear dispersion) and smallest height over the depth it accepts
+KD_RANGE = (0.01, 50.0)
+MIN_RELATIVE_HEIGHT = 1e-3
+MAX_TRAIN_HEIGHT = 0.78             # depth-limited breaking, H/d (McCowan)
+MAX_REPEATS_PER_PEAK = 1e5          # an irregular signal's duration over its peak period
+
+
+def _omega_root(kd: float) -> float:
+    """ω √(d/g) of the linear wave with this kd: √(kd tanh kd)."""
+    return math.sqrt(kd * math.tanh(kd))
+
+
+def machine_memory() -> int | None:
+    """The machine's physical memory (B), None where it cannot be read."""
+    import os
+
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
 # a crossed mesh's triangles hold a quarter of a rectangle: with fewer seeded particles than
 # this in each the flow blows up (docs/development/wave-trains.md, "crossed")
 CROSSED_MIN_PER_CELL = 6
@@ -31,6 +67,16 @@ class Domain(_Table):
 
     length: float = Field(gt=0, description="flume length (m)")
     height: float = Field(gt=0, description="flume height, bed to top (m)")
+
+    @model_validator(mode="after")
+    def _sizes(self) -> "Domain":
+        for k in ("length", "height"):
+            v = getattr(self, k)
+            if not (DOMAIN_RANGE[0] <= v <= DOMAIN_RANGE[1]):
+                raise ValueError(f"domain.{k} = {v!r} m is outside {DOMAIN_RANGE[0]:g} to "
+                                 f"{DOMAIN_RANGE[1]:g} m (a laboratory flume to a stretch of "
+                                 "coast); give the size in metres")
+        return self
 
 
 class Mesh(_Table):
@@ -141,6 +187,28 @@ class Fluid(_Table):
                         " water")
     gravity: float = Field(9.81, ge=0,
             description="gravitational acceleration g (m/s²), acting in −y")
+
+    @model_validator(mode="after")
+    def _sane(self) -> "Fluid":
+        lo, hi = RHO_WATER_RANGE
+        if not (lo <= self.rho_water <= hi):
+            raise ValueError(f"fluid.rho_water = {self.rho_water!r} kg/m³ is not a liquid's "
+                             f"density; use {lo:g} to {hi:g} kg/m³ (water: 1000)")
+        r = self.rho_air / self.rho_water
+        lo, hi = DENSITY_RATIO_RANGE
+        if not (lo <= r <= hi):
+            raise ValueError(f"fluid.rho_air = {self.rho_air!r} kg/m³ is {r:.3g} × "
+                             f"fluid.rho_water = {self.rho_water!r}: the fluid above the "
+                             f"water must be lighter, {lo:g} to {hi:g} times its density "
+                             f"(air over water: 0.0012); use rho_air between "
+                             f"{lo * self.rho_water:.3g} and {hi * self.rho_water:.3g}")
+        lo, hi = GRAVITY_RANGE
+        if not (lo <= self.gravity <= hi):
+            raise ValueError(f"fluid.gravity = {self.gravity!r} m/s² is outside {lo:g} to "
+                             f"{hi:g}: the waves, the wave theories of the paddle and the "
+                             "analyses, the time step's gravity bound and the guard need "
+                             "g > 0 (Earth: 9.81)")
+        return self
 
 
 class Initial(_Table):
@@ -313,7 +381,7 @@ class Wavemaker(_Table):
     duration: float | None = Field(None, gt=0, description="irregular: the signal repeats "
                                    "after this (s); sets the frequency step 1/duration; "
                                    "default: the run's length")
-    seed: int = Field(1, description="irregular: random phases")
+    seed: int = Field(1, ge=0, description="irregular: random phases")
     file: str | None = Field(None, description="CSV of t, X (s, m) for motion = 'csv'")
 
     @model_validator(mode="after")
@@ -467,7 +535,7 @@ class Reseed(_Table):
             description="a top cell with fewer particles than this gets new air particles")
     max_per_cell: int = Field(200, ge=1,
             description="a top cell with more particles than this loses air particles")
-    seed: int = Field(12345,
+    seed: int = Field(12345, ge=0,
             description="seed of the random generator that places re-seeded particles (runs "
                         "are reproducible)")
 
@@ -514,6 +582,13 @@ class Time(_Table):
             raise ValueError("time.step = 'fixed' needs time.dt (s)")
         if self.dt_max is not None and self.dt_max < self.dt_min:
             raise ValueError(f"time.dt_max = {self.dt_max} is below time.dt_min = {self.dt_min}")
+        if self.dt is not None and self.dt < self.dt_min:
+            raise ValueError(f"time.dt = {self.dt!r} s is below time.dt_min = {self.dt_min:g} s "
+                             "(the shortest step a run takes); use a longer time.dt")
+        if self.dt is not None and (self.end - self.start) / self.dt > MAX_STEPS:
+            raise ValueError(f"time.dt = {self.dt!r} s takes {(self.end - self.start) / self.dt:.3g}"
+                             f" steps from time.start to time.end, more than {MAX_STEPS:.0e}; "
+                             "use a longer time.dt or a shorter run")
         return self
 
 
@@ -579,6 +654,13 @@ class Gauges(_Table):
                                  "add them to gauges.x")
             if len(arr) == 1:
                 raise ValueError(f"gauges.{name} needs at least two gauges (or none)")
+            xs = sorted(arr)
+            close = [(a, b) for a, b in zip(xs, xs[1:]) if b - a < 1e-6]
+            if close:
+                raise ValueError(f"gauges.{name} = {arr}: the gauges at {close[0][0]:g} and "
+                                 f"{close[0][1]:g} m coincide; the incident/reflected split "
+                                 "needs gauges at distinct positions (a tenth to a third of a "
+                                 "wavelength apart)")
         if self.near_array and not self.array:
             raise ValueError("gauges.near_array is compared with gauges.array: set gauges.array "
                              "too (an array near the far end)")
@@ -596,6 +678,17 @@ class Probes(_Table):
     runup: bool = Field(False, description="run-up gauge on the beach: the shoreline's x and "
                         "its height above still water (needs a [bed] that rises above "
                         "initial.depth)")
+    runup_layer: float | None = Field(None, gt=0, description="run-up gauge: the water within "
+                                      "this height (m) of the bed counts as on the beach (a "
+                                      "run-up wire's height above the slope); default 2 "
+                                      "particle spacings")
+
+    @model_validator(mode="after")
+    def _layer_needs_gauge(self) -> "Probes":
+        if self.runup_layer is not None and not self.runup:
+            raise ValueError(f"probes.runup_layer = {self.runup_layer} is the run-up gauge's "
+                             "layer: set probes.runup = true or remove it")
+        return self
 
 
 class Output(_Table):
@@ -618,6 +711,15 @@ class Run(_Table):
     threads: int | None = Field(None, ge=1, description="numba threads; default: all cores")
     name: str = Field("run",
             description="the run's name: its default output folder is runs/<name>")
+
+    @model_validator(mode="after")
+    def _plain_name(self) -> "Run":
+        n = self.name
+        if not n.strip() or n.strip() in (".", "..") or any(c in n for c in "/\\\0"):
+            raise ValueError(f"run.name = {n!r}: the default output folder is runs/<run.name>, "
+                             "so the name must be a plain folder name (not empty, no '/', '\\' "
+                             "or '..'); e.g. run.name = \"my_run\"")
+        return self
 
 
 class Case(_Table):
@@ -652,11 +754,13 @@ class Case(_Table):
         bottom_of_surface = ini.depth - (ini.amplitude if ini.surface == "cosine" else 0.0)
         if top_of_surface >= H:
             raise ValueError(f"initial.amplitude = {ini.amplitude}: the surface crest at "
-                             f"{top_of_surface:g} m is above the domain top ({H} m); "
+                             f"{top_of_surface:g} m (initial.depth + amplitude) is above the "
+                             f"domain top (domain.height = {H} m); "
                              "use a smaller amplitude or a taller domain")
         if bottom_of_surface <= 0.0:
             raise ValueError(f"initial.amplitude = {ini.amplitude}: the trough at "
-                             f"{bottom_of_surface:g} m reaches the bed; use amplitude < depth")
+                             f"{bottom_of_surface:g} m reaches the bed; use amplitude < depth "
+                             f"(initial.depth = {ini.depth})")
         if self.mesh.kind == "structured":     # a mesh file is checked once read (build_mesh)
             dx, dy = L / self.mesh.nx, H / self.mesh.ny
             if self.mesh.size_surface is not None:
@@ -668,8 +772,10 @@ class Case(_Table):
                 dy = self.mesh.size_surface
             if self.particles.spacing > min(dx, dy):
                 raise ValueError(f"particles.spacing = {self.particles.spacing} is coarser than "
-                                 f"the cells ({dx:g} × {dy:g} m); use spacing ≤ {min(dx, dy):g} "
-                                 "so every cell starts with particles")
+                                 f"the cells ({dx:g} × {dy:g} m: domain.length / mesh.nx × "
+                                 f"domain.height / mesh.ny{', mesh.size_surface' if self.mesh.size_surface is not None else ''}); "
+                                 f"use spacing ≤ {min(dx, dy):g} so every cell starts with "
+                                 "particles")
         for i, xg in enumerate(self.gauges.x):
             if not (0.0 <= xg <= L):
                 raise ValueError(f"gauges.x[{i}] = {xg} lies outside the flume [0, {L}]; "
@@ -779,7 +885,8 @@ class Case(_Table):
                 raise ValueError(
                     f"mesh.switch_steps = {steps} with time.dt = "
                     f"{self.time.dt:g} s is a turn of {steps * self.time.dt:.4g}"
-                    f" s, more than an eighth of the wave period ({period:g} s): switches at a "
+                    f" s, more than an eighth of the wave period (wavemaker."
+                    f"{'period' if wm.motion == 'regular' else 'tp'} = {period:g} s): switches at a "
                     "fixed phase of the wave force its harmonics; use mesh.switch_steps ≤ "
                     f"{max(1, int(period / 8.0 / self.time.dt * (1.0 + 1e-4)))}")
         if self.mesh.kind == "structured" and self.mesh.diagonal == "crossed" \
@@ -803,7 +910,7 @@ class Case(_Table):
             hs = self.mesh.size_surface or h
             n_est = area / (0.433 * hs * hs)
             if n_est > 5e6:
-                raise ValueError(f"mesh.size = {h} (size_surface {hs}) would make about "
+                raise ValueError(f"mesh.size = {h} (mesh.size_surface = {hs}) would make about "
                                  f"{n_est:.2g} cells; use a larger size (at most about 5e6 "
                                  "cells)")
             if self.particles.spacing > hs:
@@ -846,6 +953,116 @@ class Case(_Table):
                                          f"{wm.height / dp:.3g} × the still-water depth at the "
                                          f"paddle ({dp:g} m = initial.depth − bed z at x = 0); "
                                          f"use wavemaker.height ≤ {MAX_RELATIVE_HEIGHT * dp:.4g}")
+        return self
+
+    @model_validator(mode="after")
+    def _check_waves(self) -> "Case":
+        """The paddle's wave against the water it is made in: a period whose kd the linear
+        theories and the mesh can carry, a height that is more than noise, a moving zone of
+        at least two cells."""
+        wm = self.wavemaker
+        if wm is None:
+            return self
+        d = self.initial.depth - (float(self.bed.xz[0, 1]) if self.bed is not None else 0.0)
+        g = self.fluid.gravity
+        for key in ("period", "tp"):
+            T = getattr(wm, key)
+            if T is None or (key == "period" and wm.motion not in ("regular", "sinusoid")) \
+                    or (key == "tp" and wm.motion != "irregular"):
+                continue
+            x = 2.0 * math.pi / T * math.sqrt(d / g)            # ω √(d/g)
+            # Guo (2002)'s explicit fit to ω² d/g = kd tanh kd (shallow: kd → x)
+            kd = (x * x / (-math.expm1(-x ** 2.4908)) ** (1 / 2.4908) if x > 1e-100
+                  else x)
+            lo, hi = KD_RANGE
+            if not (lo <= kd <= hi):
+                t_lo = 2 * math.pi * math.sqrt(d / g) / _omega_root(hi)
+                t_hi = 2 * math.pi * math.sqrt(d / g) / _omega_root(lo)
+                raise ValueError(f"wavemaker.{key} = {T!r} s in water {d:g} m deep "
+                                 f"(initial.depth) makes kd = {kd:.3g}, outside {lo:g} to "
+                                 f"{hi:g} (the paddle theories and a mesh of the flume's "
+                                 f"size); use wavemaker.{key} between {t_lo:.3g} and "
+                                 f"{t_hi:.3g} s")
+        for key in ("height", "hs"):
+            H = getattr(wm, key)
+            if H is not None and wm.motion in ("regular", "irregular") \
+                    and H > MAX_TRAIN_HEIGHT * d:
+                raise ValueError(f"wavemaker.{key} = {H!r} m is more than {MAX_TRAIN_HEIGHT:g} × "
+                                 f"the depth at the paddle ({d:g} m): such a wave breaks at the "
+                                 f"paddle; use wavemaker.{key} ≤ {MAX_TRAIN_HEIGHT * d:.4g}")
+            if H is not None and H < MIN_RELATIVE_HEIGHT * d:
+                raise ValueError(f"wavemaker.{key} = {H!r} m is below {MIN_RELATIVE_HEIGHT:g} × "
+                                 f"the depth at the paddle ({d:g} m): a wave that small is "
+                                 "lost in the particles' noise; use wavemaker."
+                                 f"{key} ≥ {MIN_RELATIVE_HEIGHT * d:.3g}")
+        if wm.motion == "irregular" and wm.duration is not None and wm.tp is not None \
+                and wm.duration > MAX_REPEATS_PER_PEAK * wm.tp:
+            raise ValueError(f"wavemaker.duration = {wm.duration!r} s is more than "
+                             f"{MAX_REPEATS_PER_PEAK:.0e} peak periods (wavemaker.tp = {wm.tp:g} s):"
+                             " the signal would need that many components per period; use a "
+                             "duration of the run's length (leave it out) or a few times it")
+        Lz = wm.zone_length
+        if Lz is not None:
+            if self.mesh.kind == "structured":
+                cell = self.domain.length / self.mesh.nx
+            elif self.mesh.kind == "gmsh":
+                cell = self.mesh.size
+            else:
+                cell = 0.0
+            if Lz < 2.0 * cell:
+                raise ValueError(f"wavemaker.zone_length = {Lz!r} m is shorter than two cells "
+                                 f"({2 * cell:g} m, mesh.size or domain.length / mesh.nx): the "
+                                 "zone that moves with the piston needs cells of its own; use "
+                                 f"wavemaker.zone_length ≥ {2 * cell:g}")
+        return self
+
+    @model_validator(mode="after")
+    def _check_costs(self) -> "Case":
+        """What the machine can hold and what the clock can do: the particle and cell counts
+        against the machine's memory, and output intervals no shorter than a time step."""
+        L, H = self.domain.length, self.domain.height
+        sp = self.particles.spacing
+        n_part = L * H / sp ** 2               # water and air fill the domain
+        m = self.mesh
+        cells, h_min = None, None
+        if m.kind == "structured":
+            dy = min(H / m.ny, m.size_surface or H)
+            cells = m.nx * m.ny * (4 if m.diagonal == "crossed" else 2)
+            h_min = math.sqrt((L / m.nx) * dy / (2.0 if m.diagonal == "crossed" else 1.0))
+        elif m.kind == "gmsh":
+            hs = m.size_surface or m.size
+            cells = L * H / (0.433 * hs * hs)
+            h_min = 0.5 * hs
+        need = n_part * BYTES_PER_PARTICLE + (cells or 0) * BYTES_PER_CELL
+        mem = machine_memory()
+        if mem is not None and need > 0.8 * mem:
+            sp_min = math.sqrt(L * H * BYTES_PER_PARTICLE / max(0.4 * mem, 1.0))
+            raise ValueError(
+                f"particles.spacing = {sp:g} over domain.length × domain.height = {L:g} × "
+                f"{H:g} m seeds about {n_part:.3g} particles"
+                + (f" in about {cells:.3g} cells (mesh.nx, mesh.ny / mesh.size)" if cells else "")
+                + f": about {need / 2**30:.3g} GiB, more than this machine's "
+                f"{mem / 2**30:.3g} GiB; use particles.spacing ≥ {sp_min:.3g} m, a coarser "
+                "mesh or a smaller domain")
+        tm = self.time
+        if tm.dt is not None:
+            dt, what = tm.dt, f"time.dt = {tm.dt:g} s"
+        elif h_min is not None:
+            g = self.fluid.gravity
+            dt = 0.1 * (tm.gravity_cfl or 0.025) * math.sqrt(h_min / g)
+            what = (f"the adaptive first step, at least {dt:.3g} s (0.1 × time.gravity_cfl "
+                    f"× √(h/g) on the smallest cells)")
+        else:
+            dt, what = tm.dt_min, f"time.dt_min = {tm.dt_min:g} s"
+        for name, v in (("output.interval", self.output.interval),
+                        ("output.fields_interval", self.output.fields_interval),
+                        ("output.particles_interval", self.output.particles_interval),
+                        ("checkpoint.interval", self.checkpoint.interval)):
+            if v is not None and 0 < v < dt * (1.0 - 1e-9):
+                off = "" if name == "output.interval" else " (0 turns it off)"
+                raise ValueError(f"{name} = {v:g} s is shorter than a time step ({what}): "
+                                 f"outputs cannot come more often than steps; use {name} ≥ "
+                                 f"{dt:.3g}{off}")
         return self
 
     # ---- derived numbers -------------------------------------------------------------------

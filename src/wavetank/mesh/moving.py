@@ -25,6 +25,11 @@ import numpy as np
 from .triangle_mesh import MeshError, TriangleMesh
 
 
+# the case keys that set a paddle's stroke (named in the messages)
+STROKE_KEYS = ("wavemaker.amplitude, wavemaker.height or wavemaker.hs, or the period "
+               "wavemaker.period / tp, or the wavemaker.file record")
+
+
 class PaddleMeshMotion:
     """The nodes of one triangulation following the paddle (``move_to(X)``), as above."""
 
@@ -139,7 +144,7 @@ class PaddleMeshMotion:
                    else "a longer flume (domain.length)")
             raise MeshError(f"the piston reaches X = {X_max:.4g} m, within 5% of the end of "
                             f"{what}: cells would be crushed; use {fix} or a shorter stroke "
-                            "([wavemaker] motion)")
+                            f"([wavemaker] motion: {STROKE_KEYS})")
         for X in (X_min, X_max):
             nodes = self.nodes_at(X / top)
             p = nodes[self.mesh.triangles]
@@ -148,4 +153,4 @@ class PaddleMeshMotion:
             if np.any(a <= 0):
                 c = int(np.flatnonzero(a <= 0)[0])
                 raise MeshError(f"the paddle at X = {X:.4g} m would turn cell {c} inside out; "
-                                "use a shorter stroke ([wavemaker] motion)")
+                                f"use a shorter stroke ([wavemaker] motion: {STROKE_KEYS})")

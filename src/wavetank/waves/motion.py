@@ -259,7 +259,9 @@ class GoringSolitary(NoFeedback):
             peak = _peak_abs_slope(self._spline)
         return {"name": self.name, "theory": w.theory, "method": self.method,
                 "height": float(w.H), "depth": float(w.d), "celerity": float(w.c),
-                "t0": float(self.t0), "t_end": float(self.t_end), "stroke": float(stroke),
+                "t0": float(self.t0),
+                "t_end": float(getattr(self, "motion_end", None) or self.t_end),
+                "integration_end": float(self.t_end), "stroke": float(stroke),
                 "stroke_theory": float(self.stroke_theory), "duration": float(duration),
                 "peak_velocity": float(peak),
                 "peak_velocity_theory": float(self.peak_velocity_theory)}
@@ -575,10 +577,18 @@ _THEORY = {"first_order": first_order, "grimshaw": grimshaw_third_order,
 def solitary_law(height: float, theory: str, depth: float, g: float, t_end: float,
                  t0: float | None = None) -> "GoringSolitary":
     """Goring's law for a solitary wave of ``height`` by ``theory`` (first_order, grimshaw),
-    integrated to ``t_end`` or until the wave has left the paddle, whichever is later."""
+    integrated to ``t_end`` or until the wave has left the paddle, whichever is later (but
+    at most to 100 times the latter)."""
     wave = _THEORY[theory](height, depth, g)
     t0 = _default_t0(wave, 1e-4) if t0 is None else t0
-    return GoringSolitary(wave, t0=t0, t_end=max(t_end, _default_t_end(wave, t0)))
+    # past 100 strokes' ends the paddle is still to round-off (a longer run's paddle then
+    # holds its place), so an ODE to a very late time.end is not integrated to there
+    motion_end = _default_t_end(wave, t0)
+    law = GoringSolitary(wave, t0=t0, t_end=min(max(t_end, motion_end), 100.0 * motion_end))
+    # the report's t_end is the stroke's end whatever the run's length (the integration
+    # runs to the run's end, ``integration_end``)
+    law.motion_end = motion_end
+    return law
 
 
 def make_motion(spec: Mapping, depth: float, g: float, t_end: float):

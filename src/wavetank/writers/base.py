@@ -54,12 +54,21 @@ class Writer:
         return {}, {}
 
 
+def energy_scale(potential0: float, case) -> float:
+    """The energy (J/m) energy.csv's normalised columns divide by: the initial potential
+    energy, but at least a wave of 1% of the depth's, 0.25 ρ g (0.01 d)² L (the guard's floor),
+    so a surface that starts flat (E_p0 of particle noise, ~1e-7 J/m) does not read 1e8."""
+    f = case.fluid
+    floor = 0.25 * f.rho_water * f.gravity * (0.01 * case.initial.depth) ** 2 * case.domain.length
+    return max(float(potential0), floor) if floor > 0 else (float(potential0) or 1.0)
+
+
 @dataclass(frozen=True)
 class Reference:
     """The still water and the gauges that energy, gauges and profiles are measured against.
 
     ``volume0``/``energy0``: the water's area and energy at the start (kept across restarts);
-    ``e0``: the energy scale of energy.csv (the initial potential energy, or 1);
+    ``e0``: the energy scale of energy.csv (:func:`energy_scale`);
     ``still_depth``: the still-water level of that volume (above y = 0, or over the bed)."""
     volume0: float
     energy0: float
@@ -90,7 +99,7 @@ class Reference:
             e = water_energy(model.particles, case.fluid.rho_water, case.fluid.gravity, L,
                              bed=bed)
             volume0, energy0 = e["volume"], e["kinetic"] + e["potential"]
-            e0 = e["potential"] if e["potential"] > 0 else 1.0
+            e0 = energy_scale(e["potential"], case)
         else:
             volume0, energy0, e0 = (saved[k] for k in ("volume0", "energy0", "e0"))
         still = volume0 / L if bed is None else bed.still_level(volume0, 0.0, L)

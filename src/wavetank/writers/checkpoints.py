@@ -50,7 +50,8 @@ class CheckpointWriter(Writer):
             arrays.update({w.checkpoint_prefix + k: v for k, v in warr.items()})
             writers[w.name] = wmeta
         stats = dict(clock.stats(), wall=clock.wall + (_time.perf_counter() - sim.wall0))
-        meta = {"case": case_to_toml(sim.case), "time": model.time, "model": mmeta,
+        meta = {"case": case_to_toml(sim.case), "run_id": sim.run_id,
+                "time": model.time, "model": mmeta,
                 "sim": stats, "clock": clock.events.state(), "n_water0": sim.n_water0,
                 "reference": sim.reference.saved(), "writers": writers}
         self.last = write_checkpoint(self.folder, model.n_steps, arrays, meta, self.keep)

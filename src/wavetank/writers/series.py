@@ -45,7 +45,8 @@ class EnergyWriter(Writer):
             return
         self.csv = CsvSeries(path, self.COLUMNS, header={
             "energies": "water only, normalised by the initial potential energy budget "
-                        f"E_p0 = {self.ref.e0:.6g} J/m",
+                        f"E_p0 = {self.ref.e0:.6g} J/m (at least a 1%-of-depth wave's, "
+                        "0.25 rho g (0.01 d)^2 L: a flat start has none)",
             "potential": "relative to still water of the same volume",
             "courant": "max over cells of |u| dt / h, h = sqrt(2 A)",
             "surface_volume_m2": "area under the highest water particle of each 2-spacing "
@@ -204,7 +205,8 @@ class ProbeWriter(Writer):
             from ..diagnostics.runup import RunupGauge
 
             sp = case.particles.spacing
-            runup = RunupGauge(sim.reference.bed, case.initial.depth, layer=2.0 * sp,
+            runup = RunupGauge(sim.reference.bed, case.initial.depth,
+                               layer=case.probes.runup_layer or 2.0 * sp,
                                bin_width=2.0 * sp, length=case.domain.length)
         self.probes = Probes(model.mesh, case.probes.points,
                              wall="right" if case.probes.wall_force else None, runup=runup)
@@ -219,7 +221,9 @@ class ProbeWriter(Writer):
                  "tank's reference node)", "u v": "m/s, the cell's P0 velocity",
             "force_far_wall_N_per_m": "integral of p dy over the far wall",
             "runup": "shoreline x (m) and its bed height above still water (m): the landward "
-                     "edge of the water within 2 particle spacings of the bed"})
+                     "edge of the water within "
+                     f"{case.probes.runup_layer or 2.0 * case.particles.spacing:g} m of the bed "
+                     "(probes.runup_layer)"})
 
     def write(self, model, clock) -> None:
         self.csv.append([model.time] + self.probes.sample(

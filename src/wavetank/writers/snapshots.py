@@ -81,7 +81,9 @@ class PaddleSignalWriter(Writer):
 
     def start(self, model, clock) -> None:
         law = model.wavemaker
-        t, X, U = law.signal(min(self.dt, law.tp / 40.0))
+        # the run's Δt, but at least Tp/2000: a tiny Δt would not make the file a record
+        # of millions of rows
+        t, X, U = law.signal(max(min(self.dt, law.tp / 40.0), law.tp / 2000.0))
         with CsvSeries(self.out / "paddle.csv", ["t", "X", "U"],
                        header={"paddle": f"{law.name} Hs = {law.hs:g} m Tp = {law.tp:g} s "
                                f"gamma = {law.gamma:g} seed = {law.seed}"}) as f:
