@@ -19,7 +19,7 @@ SWITCH_STEPS = 50
 # the physically sane ranges the case is held to (m, kg/m³, m/s², ρ_air/ρ_water)
 DOMAIN_RANGE = (1e-3, 1e5)
 RHO_WATER_RANGE = (1.0, 1e5)
-DENSITY_RATIO_RANGE = (1e-6, 0.5)
+DENSITY_RATIO_RANGE = (1e-6, 0.9)   # down to 1.1:1 (the balanced step is tested at 1.2:1)
 GRAVITY_RANGE = (1e-2, 1e3)
 # the memory a run takes, per particle and per cell (B; the particle arrays, the transfer's
 # and the shift's work arrays, the sorted copies; the mesh, its operators and the pressure
