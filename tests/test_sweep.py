@@ -107,7 +107,7 @@ def test_a_failing_point_does_not_stop_the_others(tmp_path):
 
 
 def test_killed_sweep_resumes_without_losing_or_repeating_runs(tmp_path):
-    f = _sweep_file(tmp_path, '"initial.amplitude" = [0.2, 0.3, 0.4]', end=1.0,
+    f = _sweep_file(tmp_path, '"initial.amplitude" = [0.2, 0.3, 0.4]', end=4.0,
                     extra="workers = 1\nthreads = 1")
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "wavetank.cli", "sweep", str(f), "--out", str(out),
@@ -131,8 +131,8 @@ def test_killed_sweep_resumes_without_losing_or_repeating_runs(tmp_path):
     deadline = time.time() + 120
     while time.time() < deadline and not (out / "amplitude0.3" / "summary.json").exists():
         time.sleep(0.2)
-    assert json.loads((out / "amplitude0.3" / "summary.json").read_text())["status"] \
-        == "interrupted"
+    second = json.loads((out / "amplitude0.3" / "summary.json").read_text())["status"]
+    assert second == "interrupted"
     r = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     df = pd.read_csv(out / "results.csv")
@@ -142,7 +142,7 @@ def test_killed_sweep_resumes_without_losing_or_repeating_runs(tmp_path):
     assert "--restart" in log                                     # continued, not restarted
     assert (out / "logs" / "amplitude0.2.log").read_text().count("$ ") == 1
     e = pd.read_csv(out / "amplitude0.3" / "energy.csv", comment="#")
-    assert e["t"].is_monotonic_increasing and e["t"].iloc[-1] == pytest.approx(1.0)
+    assert e["t"].is_monotonic_increasing and e["t"].iloc[-1] == pytest.approx(4.0)
 
 
 def test_seed_statistics_and_richardson():

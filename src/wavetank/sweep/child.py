@@ -1,31 +1,32 @@
 """``python -m wavetank.sweep.child run ...``: ``wavetank`` for a sweep's child process.
 
-The child asks Linux to send it SIGTERM when the process that started it dies
-(``PR_SET_PDEATHSIG``, kept across ``exec``), then becomes ``python -m wavetank.cli``. So a
-killed sweep never leaves runs going on unseen: each child checkpoints, writes its summary as
-interrupted and exits, and ``--resume`` continues it.
+A watcher thread checks every 0.2 s that the process which started the child is still
+its parent; once it is gone, the child sends itself one SIGTERM, which a run answers as it does
+a batch scheduler's stop (checkpoint, summary as interrupted, exit). So a killed sweep never
+leaves runs going on unseen, and ``--resume`` continues them. The command line itself is
+``wavetank.cli``, run as ``__main__``.
 """
 from __future__ import annotations
 
 import os
+import runpy
 import signal
 import sys
+import threading
+import time
 
 
-def _die_with_parent() -> None:
-    if not sys.platform.startswith("linux"):
-        return
-    try:
-        import ctypes
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, int(signal.SIGTERM), 0, 0, 0)         # PR_SET_PDEATHSIG = 1
-    except (OSError, AttributeError):
-        return
-    parent = os.environ.get("WAVETANK_PARENT_PID")
-    if parent and os.getppid() != int(parent):               # the parent died before prctl
-        sys.exit(130)
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(0.2)
+    os.kill(os.getpid(), signal.SIGTERM)      # exactly once
 
 
 if __name__ == "__main__":
-    _die_with_parent()
-    os.execv(sys.executable, [sys.executable, "-m", "wavetank.cli", *sys.argv[1:]])
+    parent = int(os.environ.get("WAVETANK_PARENT_PID", os.getppid()))
+    if os.getppid() != parent:                # the parent died before we got here
+        sys.exit(130)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True,
+                     name="wavetank-parent-watch").start()
+    sys.argv = ["wavetank", *sys.argv[1:]]
+    runpy.run_module("wavetank.cli", run_name="__main__", alter_sys=True)
