@@ -33,7 +33,8 @@ from wavetank.output.files import atomic_write_json
 COMPARED = ["paper", "paper_shift", "adjoint_shift", "xpic_shift"]
 
 
-def time_variant(case_path: Path, over: list[str], steps: int, warmup: int) -> tuple[float, dict]:
+def time_variant(case_path, over: list[str], steps: int, warmup: int) -> tuple[float, dict]:
+    """Build the case (a path, or None: the built-in default) with ``over`` and time it."""
     case = load_case(case_path, over)
     return time_steps(build_model(case), case.time.dt, steps, warmup)
 
@@ -48,6 +49,30 @@ def time_steps(model, dt: float, steps: int, warmup: int) -> tuple[float, dict]:
         model.step(dt)
     per_step = (time.perf_counter() - t0) / steps
     return per_step, {k: 1000.0 * v / steps for k, v in model.timer.seconds.items()}
+
+
+def interleaved_best(case_path, variants: dict[str, list[str]], extra: list[str], steps: int,
+                     warmup: int, reps: int) -> dict[str, tuple[float, dict]]:
+    """Each variant's least (seconds per step, phase ms) over ``reps`` interleaved
+    repetitions, so a burst of foreign load inflates one repetition, not the ratios."""
+    best: dict[str, tuple[float, dict]] = {}
+    for rep in range(reps):
+        for name, over in variants.items():
+            per_step, phases = time_variant(case_path, over + extra, steps, warmup)
+            print(f"rep {rep}  {name:14s} {1000 * per_step:7.2f} ms/step", flush=True)
+            if name not in best or per_step < best[name][0]:
+                best[name] = (per_step, phases)
+    return best
+
+
+def variant_results(best: dict, variants: dict[str, list[str]], baseline: str) -> dict:
+    """The ``variants`` table of a bench.json entry: ms per step, the ratio to ``baseline``
+    (key ``ratio_to_<baseline>``) and each phase's ms."""
+    base = best[baseline][0]
+    return {name: {"overrides": variants[name], "ms_per_step": 1000.0 * t,
+                   f"ratio_to_{baseline}": t / base,
+                   "phases_ms": {k: round(v, 3) for k, v in ph.items()}}
+            for name, (t, ph) in best.items()}
 
 
 def case_label(case: str) -> str:
@@ -89,22 +114,11 @@ def main(argv=None) -> dict:
     if "paper" not in names:
         ap.error("the variants must include 'paper' (the ratios are to it)")
     load_before = os.getloadavg()
-    best: dict[str, tuple[float, dict]] = {}
-    for rep in range(args.reps):
-        for name in names:
-            per_step, phases = time_variant(Path(args.case), VARIANTS[name] + args.overrides,
-                                            args.steps, args.warmup)
-            print(f"rep {rep}  {name:14s} {1000 * per_step:7.2f} ms/step", flush=True)
-            if name not in best or per_step < best[name][0]:
-                best[name] = (per_step, phases)
-    base = best["paper"][0]
-    result = {
-        **run_settings(args, load_before),
-        "variants": {name: {"overrides": VARIANTS[name], "ms_per_step": 1000.0 * t,
-                            "ratio_to_paper": t / base,
-                            "phases_ms": {k: round(v, 3) for k, v in ph.items()}}
-                     for name, (t, ph) in best.items()},
-    }
+    variants = {name: VARIANTS[name] for name in names}
+    best = interleaved_best(args.case, variants, args.overrides, args.steps, args.warmup,
+                            args.reps)
+    result = {**run_settings(args, load_before),
+              "variants": variant_results(best, variants, "paper")}
     print(f"\n{'variant':14s} {'ms/step':>8s} {'× paper':>8s}")
     for name, r in result["variants"].items():
         print(f"{name:14s} {r['ms_per_step']:8.2f} {r['ratio_to_paper']:8.2f}")

@@ -197,7 +197,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(case, args) -> int:
-    from .output.checkpoint import CheckpointError, latest_checkpoint
+    from .output.checkpoint import CheckpointError, latest_checkpoint, run_dir_of
     from .output.run_folder import RunFolder, RunFolderError
 
     if args.out:
@@ -211,9 +211,7 @@ def _run(case, args) -> int:
     try:
         same = True
         if args.restart:
-            ck = latest_checkpoint(args.restart).resolve()
-            src = ck.parent.parent if ck.parent.name == "checkpoints" else ck.parent
-            same = src == out.resolve()
+            same = run_dir_of(latest_checkpoint(args.restart)) == out.resolve()
         folder = RunFolder.claim(out, restart=bool(args.restart) and same,
                                  overwrite=args.overwrite, take_over=args.take_over_lock)
     except CheckpointError as err:

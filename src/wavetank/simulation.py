@@ -38,7 +38,7 @@ from .case import Case, case_to_toml
 from .guard import Guard
 from .model import BlowUpError, Model
 from .output.checkpoint import (CheckpointError, latest_checkpoint, list_checkpoints,
-                                read_checkpoint)
+                                read_checkpoint, run_dir_of)
 from .output.files import OutputError, atomic_write_json, atomic_write_text, describe_os_error
 from .output.run_folder import RunFolder, copy_history, new_run_id
 from .output.progress import one_blas_thread
@@ -201,8 +201,7 @@ class Simulation:
 
     def _restart_dir(self) -> Path:
         """The folder of the run a restart continues."""
-        ck = Path(self.restart_from).resolve()
-        return ck.parent.parent if ck.parent.name == "checkpoints" else ck.parent
+        return run_dir_of(self.restart_from)
 
     def _run(self) -> dict:
         model, tm = self.model, self.case.time

@@ -51,6 +51,13 @@ def checkpoint_run_id(path: Path) -> str | None:
         return None
 
 
+def run_dir_of(checkpoint: str | Path) -> Path:
+    """The output folder of the run that wrote ``checkpoint`` (``<run>/checkpoints/ckpt_*.npz``,
+    or a checkpoint file kept directly in a folder)."""
+    ck = Path(checkpoint).resolve()
+    return ck.parent.parent if ck.parent.name == "checkpoints" else ck.parent
+
+
 def latest_checkpoint(where: str | Path) -> Path:
     """``where``: a checkpoint file, a ``checkpoints/`` folder or a run's output folder."""
     p = Path(where)
