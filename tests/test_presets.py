@@ -97,8 +97,11 @@ def test_wavetank_derives_the_diagonal_and_shift_from_kd(kd, diagonal, shift, vc
     assert c.particles.shift_surface == shift
     assert c.solver.volume_correction_time == vc
     assert c.time.step == "fixed"
-    # T / 800 rounded down to 2 digits
-    assert T / 800 * 0.9 < c.time.dt <= T / 800
+    # T / 200 rounded down to 2 digits; a switching mesh turns every T/16
+    assert T / 200 * 0.9 < c.time.dt <= T / 200
+    if diagonal == "switching":
+        assert c.mesh.switch_steps == int(T / 16 / c.time.dt)
+        assert c.mesh.switch_steps * c.time.dt <= T / 8           # the schema's limit
     lam = 2 * math.pi * 0.5 / kd
     assert c.absorption.length == pytest.approx(1.5 * lam, rel=1e-5)
     assert c.wavemaker.ramp == pytest.approx(2 * T, rel=1e-5)
@@ -129,7 +132,7 @@ def test_wavetank_solitary_and_beach():
 
 def test_resolution_rule_numbers_by_hand():
     """kd = 1 at d = 0.5 m: λ = π m; H = 5 cm; level 1.5: 60 cells per λ, 1.8 rows and 6
-    particles per H, Δt = T/800 rounded down: the shipped regular_intermediate's mesh."""
+    particles per H (the shipped regular_intermediate's mesh), Δt = T/200 rounded down."""
     T = _period_of_kd(1.0)
     c = case_from_dict(_train(T, 0.05, numerics="wavetank",
                               resolution={"level": "standard"}))
@@ -138,13 +141,13 @@ def test_resolution_rule_numbers_by_hand():
     assert c.mesh.nx == math.ceil(40.84 / dx * 0.999) == 780
     assert c.mesh.ny == 30                  # 0.8333 / (0.05 / 1.8) = 30 rows, 18 below d
     assert c.particles.spacing == pytest.approx(0.05 / 6, rel=1e-5)
-    assert c.time.dt == 0.002               # T/800 = 0.00203
+    assert c.time.dt == 0.0081              # T / 200 = 0.00813, 2 digits
     # level 1 ("draft"): 40 cells per λ, 1.2 rows and 4 particles per H
     c = case_from_dict(_train(T, 0.05, numerics="wavetank", resolution={"level": "draft"}))
     assert c.mesh.nx == math.ceil(40.84 / (math.pi / 40) * 0.999) == 520
     assert c.mesh.ny == math.ceil(0.8333333 / (0.05 / 1.2) * 0.999) == 20
     assert c.particles.spacing == pytest.approx(0.05 / 4, rel=1e-5)
-    assert c.time.dt == 0.003               # T / 533 = 0.00305, 2 digits
+    assert c.time.dt == 0.012               # T / 133 = 0.0122, 2 digits
     # the standing wave at level 1: λ = 20 m, H = 1 m → 0.5 m columns; rows the finer of
     # H / 1.2 and 16 / 1.5 over the depth (5 m = min(d, λ/2)): 0.469 m, 21.3 → 22 rows (the
     # still water at row 11); spacing the finer of H/4 and 4 per triangle
@@ -192,6 +195,26 @@ def test_resolution_over_a_bed_resolves_the_shoaled_wave():
     short = 2 * math.pi / math.sqrt(3 * Hs / (4 * dm ** 3))
     assert c.mesh.size_surface == pytest.approx(min(short / 40, 0.25 / 1.2 / 0.866), rel=1e-3)
     assert c.mesh.size > c.mesh.size_surface
+
+
+def test_a_train_over_a_bar_steps_by_its_third_harmonic():
+    """A regular train over solitary_bar.toml's bar: the cells follow the third harmonic at the
+    crest, and so does the step, T/3 / 200 at level 1.5 (the same Courant number there)."""
+    data = tomllib.loads((ROOT / "cases" / "solitary_bar.toml").read_text())
+    for k in ("mesh", "particles", "time", "transfer", "solver"):
+        data.pop(k, None)
+    T = 2.02
+    data["wavemaker"] = {"motion": "regular", "height": 0.02, "period": T,
+                         "zone_length": data["wavemaker"].get("zone_length", 2.0)}
+    data["time"] = {"end": 1.0}
+    data.pop("output", None)
+    data["numerics"] = "wavetank"
+    data["resolution"] = {"level": "standard"}
+    c = case_from_dict(data)
+    assert c.time.step == "fixed"
+    assert T / 3 / 200 * 0.9 < c.time.dt <= T / 3 / 200
+    why = next(d.reason for d in c.derived if d.key == "time.dt")
+    assert "T/3" in why
 
 
 def test_derived_values_in_case_toml_and_show(capsys, tmp_path):

@@ -27,8 +27,12 @@ LEVELS = {"draft": 1.0, "standard": 1.5, "fine": 2.0}
 CELLS_PER_WAVELENGTH = 40.0
 ROWS_PER_HEIGHT = 1.2
 PARTICLES_PER_HEIGHT = 4.0
-# a fixed step for wave trains: T / (STEPS_PER_PERIOD · f) (T / 800 at level 1.5)
-STEPS_PER_PERIOD = 800.0 / 1.5
+# a fixed step for wave trains: T_s / (STEPS_PER_PERIOD · f) of the shortest wave's period
+# T_s (T / 200 at level 1.5). With 40 f cells per wavelength that is a phase-speed Courant
+# number c Δt / Δx = 0.3 at every level; the step's own cost in accuracy is small there
+# (docs/user-guide/presets-and-resolution.md#the-step-of-a-wave-train)
+STEPS_PER_PERIOD = 200.0 / 1.5
+TURN_PERIODS = 1.0 / 16.0    # a switching mesh's turn: T / 16 (see mesh.switch_steps)
 MAX_ASPECT = 2.0             # the cells' dx : dy at most
 MIN_PER_TRIANGLE = 4.0       # seeded particles per triangle: warned about below this
 PER_TRIANGLE = 4.0           # the rule seeds at least this × f per triangle
@@ -73,6 +77,8 @@ class Waves:
     shortest_why: str
     beach: bool               # the bed rises above the still water
     bed_flat: bool
+    shortest_period: float | None = None   # the shortest wave's period (s): T, or T/3 for
+    #                                        the third harmonic over a bed that steepens
 
 
 def _table(data: dict, name: str) -> dict:
@@ -144,13 +150,14 @@ def waves_of(data: dict) -> Waves | None:
         else:
             H = wm.hs if wm.motion == "irregular" else wm.height
         lam = 2.0 * math.pi / k
-        short, why = lam, f"the wavelength of T = {T:g} s at d = {d:g} m"
+        short, why, T_s = lam, f"the wavelength of T = {T:g} s at d = {d:g} m", T
         if steepens:
             dm = max(d_min, 1e-3 * d)
             short = 2.0 * math.pi / wavenumber(2.0 * math.pi * HARMONIC / T, dm, g)
             why = (f"the {HARMONIC}rd harmonic (T/{HARMONIC}) at the shallowest depth "
                    f"{dm:g} m over the bed")
-        return Waves("train", H, lam, T, d, k * d, short, why, beach, flat)
+            T_s = T / HARMONIC
+        return Waves("train", H, lam, T, d, k * d, short, why, beach, flat, T_s)
     if wm is not None and wm.motion == "solitary":
         H = wm.height
         lam = 2.0 * math.pi / math.sqrt(3.0 * H / (4.0 * d ** 3))
@@ -167,7 +174,7 @@ def waves_of(data: dict) -> Waves | None:
         k = 2.0 * math.pi / lam
         T = 2.0 * math.pi / math.sqrt(g * k * math.tanh(k * d))
         return Waves("standing", 2.0 * ini.amplitude, lam, T, d, k * d, lam,
-                     f"the initial cosine's wavelength {lam:g} m", beach, flat)
+                     f"the initial cosine's wavelength {lam:g} m", beach, flat, T)
     return None
 
 
@@ -258,12 +265,9 @@ def _wavetank(f: _Filler, data: dict, w: Waves | None, level: float) -> None:
             f.set("solver.volume_correction_time", VOLUME_CORRECTION_TIME,
                   "the tangential shift lets the surface layer crowd; the volume correction "
                   "keeps its volume")
-        dt = _nice_step(w.period / (STEPS_PER_PERIOD * level))
         f.set("time.step", "fixed", "a wave train: a fixed step of the period")
         if _lookup(data, "time.step") == "fixed":
-            f.set("time.dt", dt, f"T / {STEPS_PER_PERIOD * level:.0f} = "
-                  f"{w.period / (STEPS_PER_PERIOD * level):.4g} s rounded down to 2 digits (T = "
-                  f"{w.period:g} s, level {level:g})")
+            _train_step(f, data, w, level)
         return
     if w.kind == "solitary":
         if w.beach:
@@ -275,6 +279,22 @@ def _wavetank(f: _Filler, data: dict, w: Waves | None, level: float) -> None:
         f.set("wavemaker.theory", "grimshaw", "a solitary wave: the third-order paddle "
               "makes the wave closer to the exact one")
     f.set("time.step", "adaptive", "a single wave: the step follows the flow")
+
+
+def _train_step(f: _Filler, data: dict, w: Waves, level: float) -> None:
+    """A wave train's fixed step from the shortest wave's period, and a switching mesh's turn
+    of T / 16 in steps of it."""
+    T_s = w.shortest_period or w.period
+    n = STEPS_PER_PERIOD * level
+    of = "T" if T_s == w.period else f"T/{w.period / T_s:.0f} (the shortest wave)"
+    f.set("time.dt", _nice_step(T_s / n),
+          f"level {level:g}: {of} / {n:.0f} = {T_s / n:.4g} s rounded down to 2 digits "
+          f"(T = {w.period:g} s)")
+    if _lookup(data, "mesh.diagonal") == "switching" and _has(data, "time.dt"):
+        dt = float(_lookup(data, "time.dt"))
+        steps = max(1, int(TURN_PERIODS * w.period / dt))
+        f.set("mesh.switch_steps", steps, f"a turn of T/16: {TURN_PERIODS * w.period:.4g} s "
+              f"in steps of {dt:g} s")
 
 
 def _train_extras(f: _Filler, data: dict, w: Waves | None) -> None:
@@ -396,8 +416,7 @@ def _resolution(f: _Filler, data: dict, w: Waves, level: float) -> None:
                 "per wave height)" + (", a solitary wave's" if solitary else ""))
     f.set("particles.spacing", float(f"{sp:.6g}"), why)
     if w.kind == "train" and _lookup(data, "time.step") == "fixed":
-        f.set("time.dt", _nice_step(w.period / (STEPS_PER_PERIOD * level)),
-              f"{lv}: T / {STEPS_PER_PERIOD * level:.0f} rounded down to 2 digits")
+        _train_step(f, data, w, level)
 
 
 def derive(data: dict) -> tuple[dict, list[Derived], list[str]]:
