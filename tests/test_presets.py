@@ -142,6 +142,11 @@ def test_resolution_rule_numbers_by_hand():
     assert c.mesh.ny == 30                  # 0.8333 / (0.05 / 1.8) = 30 rows, 18 below d
     assert c.particles.spacing == pytest.approx(0.05 / 6, rel=1e-5)
     assert c.time.dt == 0.0081              # T / 200 = 0.00813, 2 digits
+    # an absorbing paddle keeps the finer step, T / 800 (its feedback absorbs less at T/200)
+    data = _train(T, 0.05, numerics="wavetank", resolution={"level": "standard"})
+    data["wavemaker"]["active_absorption"] = True
+    c = case_from_dict(data)
+    assert c.time.dt == 0.002
     # level 1 ("draft"): 40 cells per λ, 1.2 rows and 4 particles per H
     c = case_from_dict(_train(T, 0.05, numerics="wavetank", resolution={"level": "draft"}))
     assert c.mesh.nx == math.ceil(40.84 / (math.pi / 40) * 0.999) == 520

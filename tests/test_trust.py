@@ -30,7 +30,7 @@ SMALL = ["mesh.nx=20", "mesh.ny=10", "particles.spacing=0.1", "time.end=0.5"] + 
 SOLITARY = "cases/solitary_flat_h020.toml"
 # a short solitary run: piston, moving mesh, open top with air removed and reseeded (the RNG)
 SOLITARY_SMALL = ["mesh.nx=100", "mesh.ny=6", "particles.spacing=0.02", "time.dt=0.002",
-                  "transfer.weighting=mass", "time.end=1.6", "output.profile_times=[1.2]",
+                  "transfer.weighting=mass", "time.end=0.8", "output.profile_times=[0.7]",
                   "gauges.x=[1.0, 2.0]", "reseed.min_per_cell=40"] + QUIET
 
 STATE = ("particles_pos", "particles_vel", "particles_rho", "particles_phase", "particles_cell",

@@ -33,6 +33,9 @@ PARTICLES_PER_HEIGHT = 4.0
 # (docs/user-guide/presets-and-resolution.md#the-step-of-a-wave-train)
 STEPS_PER_PERIOD = 200.0 / 1.5
 TURN_PERIODS = 1.0 / 16.0    # a switching mesh's turn: T / 16 (see mesh.switch_steps)
+# with an absorbing paddle: T / 800 at level 1.5; its feedback absorbs less at coarser steps
+# (a train reflected by a wall: node / antinode 0.19 at T/740, 0.27 at T/490, 0.31 at T/370)
+STEPS_PER_PERIOD_ABSORBING = 800.0 / 1.5
 MAX_ASPECT = 2.0             # the cells' dx : dy at most
 MIN_PER_TRIANGLE = 4.0       # seeded particles per triangle: warned about below this
 PER_TRIANGLE = 4.0           # the rule seeds at least this × f per triangle
@@ -285,11 +288,13 @@ def _train_step(f: _Filler, data: dict, w: Waves, level: float) -> None:
     """A wave train's fixed step from the shortest wave's period, and a switching mesh's turn
     of T / 16 in steps of it."""
     T_s = w.shortest_period or w.period
-    n = STEPS_PER_PERIOD * level
+    absorbing = _lookup(data, "wavemaker.active_absorption") is True
+    n = (STEPS_PER_PERIOD_ABSORBING if absorbing else STEPS_PER_PERIOD) * level
     of = "T" if T_s == w.period else f"T/{w.period / T_s:.0f} (the shortest wave)"
     f.set("time.dt", _nice_step(T_s / n),
           f"level {level:g}: {of} / {n:.0f} = {T_s / n:.4g} s rounded down to 2 digits "
-          f"(T = {w.period:g} s)")
+          f"(T = {w.period:g} s" + ("; the absorbing paddle's feedback needs the finer step)"
+                                    if absorbing else ")"))
     if _lookup(data, "mesh.diagonal") == "switching" and _has(data, "time.dt"):
         dt = float(_lookup(data, "time.dt"))
         steps = max(1, int(TURN_PERIODS * w.period / dt))
