@@ -118,6 +118,7 @@ def test_wavetank_solitary_and_beach():
     assert c.wavemaker.theory == "grimshaw"
     assert c.transfer.pic_fraction == 0.03
     assert c.time.step == "adaptive"
+    assert c.time.gravity_cfl == 0.126                        # twice the shifted default
     assert c.absorption.length == 0.0                         # no zone for one wave
     sol["wavemaker"]["theory"] = "first_order"
     assert case_from_dict(sol).wavemaker.theory == "first_order"
