@@ -196,6 +196,9 @@ def test_resolution_over_a_bed_resolves_the_shoaled_wave():
     data["resolution"] = {"level": "draft"}
     c = case_from_dict(data)
     assert c.mesh.kind == "gmsh"
+    # the doubled step bound was measured over a flat bed only
+    data["numerics"] = "wavetank"
+    assert case_from_dict(data).time.gravity_cfl is None
     dm = 0.1                                  # the bar's crest: 0.4 − 0.3 m
     Hs = min(0.25 * (0.4 / dm) ** 0.25, 0.78 * dm)
     short = 2 * math.pi / math.sqrt(3 * Hs / (4 * dm ** 3))

@@ -47,9 +47,9 @@ ROWS_PER_DEPTH = 16.0 / 1.5  # mesh rows × f over the depth the wave reaches, m
 SOLITARY_ROWS_PER_DEPTH = 12.0 / 1.5
 SOLITARY_ASPECT = 1.0
 SOLITARY_PER_TRIANGLE = 12.5 / 1.5
-# a single solitary wave with the water-weighted shift: Δt ≤ 0.126 √(h_min / g), twice the
-# shifted default (Table 2 at standard: 0.987 and 1.002 of the height kept, celerity −0.42% and
-# −0.23%, in 2 007 steps against 4 007 at 0.063)
+# a single solitary wave over a flat bed with the water-weighted shift: Δt ≤ 0.126 √(h_min / g),
+# twice the shifted default (Table 2 at standard: 0.987 and 1.002 of the height kept, celerity
+# −0.42% and −0.23%, in 2 007 steps against 4 007 at 0.063)
 SOLITARY_GRAVITY_CFL = 0.126
 # wave trains: damping zone length and ramp (in wavelengths, periods)
 ZONE_WAVELENGTHS = 1.5
@@ -285,9 +285,10 @@ def _wavetank(f: _Filler, data: dict, w: Waves | None, level: float) -> None:
                   "water-weighted shift keeps its height")
         f.set("wavemaker.theory", "grimshaw", "a solitary wave: the third-order paddle "
               "makes the wave closer to the exact one")
-        if _lookup(data, "particles.shift_surface") == "water":
-            f.set("time.gravity_cfl", SOLITARY_GRAVITY_CFL, "a single solitary wave with the "
-                  "water-weighted shift: twice the shifted default; fewer steps damp it less")
+        if _lookup(data, "particles.shift_surface") == "water" and w.bed_flat:
+            f.set("time.gravity_cfl", SOLITARY_GRAVITY_CFL, "a single solitary wave over a "
+                  "flat bed with the water-weighted shift: twice the shifted default; fewer "
+                  "steps damp it less")
     f.set("time.step", "adaptive", "a single wave: the step follows the flow")
 
 
