@@ -7,12 +7,16 @@ built from ``cases/regular_intermediate.toml`` at one resolution rule (stated in
 multiplies the cells per wavelength, rows per wave height and particles per wave height
 together (1.5: 60 cells per wavelength, 1.8 rows and 6 particles per H, as the cases run).
 ``--decay`` runs the sweep's flume lengthened to measure the settled train's decay per
-wavelength (``wave_trains_decay.json``). Run from the repository root:
+wavelength (``wave_trains_decay.json``); with ``--auto LEVEL`` only the flume, the wave, the
+gauges and the run time are the sweep's, and the tank chooses the rest (``numerics =
+"wavetank"``, ``[resolution] level``: the mesh, particles, step, shift and damping zone).
+Run from the repository root:
 
     python -m research.wave_train_sweep --sweep              # about 25 min on one core
     python -m research.wave_train_sweep --sweep --kd 2.5 --paddles piston
     python -m research.wave_train_sweep --sweep --refine 1.5
     python -m research.wave_train_sweep --decay --kd 2.5
+    python -m research.wave_train_sweep --decay --kd 2 --wavelengths 9 --auto standard
 
 Results and conclusions: docs/development/wave-trains.md.
 """
@@ -132,18 +136,43 @@ DECAY_KEYS = ["kd", "settled_window", "height_at_gauges_settled",
               "reflection_coefficient_first_harmonic_at_array",
               "reflection_coefficient_first_harmonic_near_array",
               "incident_first_harmonic_far_over_near", "wavenumber_over_linear_at_array",
-              "wavenumber_over_linear_near_array"]
+              "wavenumber_over_linear_near_array", "generated_first_harmonic_over_target"]
+# the sweep's overrides that --auto leaves to the tank (the resolution rule and the preset)
+AUTO_LEAVES = ("mesh.", "particles.", "time.dt=", "wavemaker.ramp=", "absorption.length=")
+
+
+def auto_decay_case(kd: float, level, wavelengths: float, overrides=()):
+    """:func:`decay_case`'s flume, wave, gauges and run time, with the mesh, particles, step,
+    shift and damping zone chosen by ``numerics = "wavetank"`` at ``[resolution] level``."""
+    import tempfile
+
+    import tomli_w
+
+    from benchmarks.time_to_solution import auto_case_data
+
+    keep = [o for o in decay_case(kd, wavelengths=wavelengths) if not o.startswith(AUTO_LEAVES)]
+    data = auto_case_data(ROOT / "cases" / "regular_intermediate.toml", level)
+    data["gauges"].pop("reflection_array", None)      # the sweep's arrays are given
+    with tempfile.TemporaryDirectory() as tmp:
+        p = Path(tmp) / "auto_decay.toml"
+        p.write_text(tomli_w.dumps(data))
+        return load_case(p, keep + list(overrides))
 
 
 def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
-          wavelengths: float, refine: float = 1.0) -> dict:
-    """Run :func:`decay_case` for each kd; store the settled figures (and linear theory's)."""
+          wavelengths: float, refine: float = 1.0, auto=None) -> dict:
+    """Run :func:`decay_case` (with ``auto``, :func:`auto_decay_case` at that level) for each
+    kd; store the settled figures (and linear theory's)."""
     report = {}
     for kd in kds:
-        case = load_case(ROOT / "cases" / "regular_intermediate.toml",
-                         decay_case(kd, per_height, wavelengths, refine=refine)
-                         + list(overrides))
-        name = f"decay_kd{kd:g}" + (f"_{tag}" if tag else "")
+        if auto is not None:
+            case = auto_decay_case(kd, auto, wavelengths, overrides)
+        else:
+            case = load_case(ROOT / "cases" / "regular_intermediate.toml",
+                             decay_case(kd, per_height, wavelengths, refine=refine)
+                             + list(overrides))
+        name = f"decay_kd{kd:g}" + (f"_auto_{auto}" if auto is not None else "") \
+            + (f"_{tag}" if tag else "")
         s = Simulation(case, out / name, overwrite=True).run()
         r = {k: s.get(k) for k in DECAY_KEYS}
         far, near = r.get("incident_height_at_array"), r.get("incident_height_near_array")
@@ -154,6 +183,9 @@ def decay(kds, out: Path, overrides, tag: str, path: Path, per_height: float,
         r["nls_theory"] = nls_theory(case, gauge_positions(out / name))
         r.update({"overrides": list(overrides), "particles_per_height": per_height * refine,
                   "refine": refine, "wavelengths": wavelengths})
+        if auto is not None:
+            r.update(level=auto, particles_per_height=None, refine=None,
+                     derived={d.key: d.value for d in case.derived})
         print(name, json.dumps({k: r.get(k) for k in (
             "incident_far_over_near", "incident_decay_per_wavelength",
             "height_far_over_near_settled", "reflection_coefficient", "wall_seconds")}),
@@ -210,6 +242,13 @@ def sweep(kds, paddles, out: Path, overrides, tag: str = "", path: Path | None =
     return report
 
 
+def _level(text: str):
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sweep", action="store_true", help="generated height for kd 0.5 to 3")
@@ -224,6 +263,8 @@ def main(argv=None) -> int:
                     help="multiply the cells per wavelength, rows per wave height and "
                     "particles per wave height (the cases run at 1.5)")
     ap.add_argument("--wavelengths", type=float, default=5.0)
+    ap.add_argument("--auto", default=None, help="--decay: the tank chooses the mesh, "
+                    "particles, step, shift and zone at this [resolution] level")
     ap.add_argument("--tag", default="", help="suffix of the entries' names (with --set)")
     ap.add_argument("--report", default=None, help="the JSON the figures go to (default: "
                     "research/results/wave_trains_sweep.json or wave_trains_decay.json)")
@@ -235,7 +276,8 @@ def main(argv=None) -> int:
     if args.decay:
         decay(args.kd, out, args.overrides, args.tag,
               Path(args.report) if args.report else RESULTS / "wave_trains_decay.json",
-              args.particles_per_height, args.wavelengths, args.refine)
+              args.particles_per_height, args.wavelengths, args.refine,
+              _level(args.auto) if args.auto else None)
         return 0
     if args.sweep:
         sweep(args.kd, args.paddles, out, args.overrides, args.tag,
