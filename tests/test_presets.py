@@ -97,8 +97,10 @@ def test_wavetank_derives_the_diagonal_and_shift_from_kd(kd, diagonal, shift, vc
     assert c.particles.shift_surface == shift
     assert c.solver.volume_correction_time == vc
     assert c.time.step == "fixed"
-    # T / 200 rounded down to 2 digits; a switching mesh turns every T/16
-    assert T / 200 * 0.9 < c.time.dt <= T / 200
+    # T / 200 rounded down to 2 digits with the free shift, T / 800 with the tangential one;
+    # a switching mesh turns every T/16
+    n = 800 if shift == "tangential" else 200
+    assert T / n * 0.9 < c.time.dt <= T / n
     if diagonal == "switching":
         assert c.mesh.switch_steps == int(T / 16 / c.time.dt)
         assert c.mesh.switch_steps * c.time.dt <= T / 8           # the schema's limit

@@ -27,15 +27,17 @@ LEVELS = {"draft": 1.0, "standard": 1.5, "fine": 2.0}
 CELLS_PER_WAVELENGTH = 40.0
 ROWS_PER_HEIGHT = 1.2
 PARTICLES_PER_HEIGHT = 4.0
-# a fixed step for wave trains: T_s / (STEPS_PER_PERIOD · f) of the shortest wave's period
-# T_s (T / 200 at level 1.5). With 40 f cells per wavelength that is a phase-speed Courant
-# number c Δt / Δx = 0.3 at every level; the step's own cost in accuracy is small there
-# (docs/user-guide/presets-and-resolution.md#the-step-of-a-wave-train)
+# a fixed step for wave trains with the free shift: T_s / (STEPS_PER_PERIOD · f) of the
+# shortest wave's period T_s (T / 200 at level 1.5). With 40 f cells per wavelength that is a
+# phase-speed Courant number c Δt / Δx = 0.3 at every level; the step's own cost in accuracy is
+# small there (docs/user-guide/presets-and-resolution.md#the-step-of-a-wave-train)
 STEPS_PER_PERIOD = 200.0 / 1.5
 TURN_PERIODS = 1.0 / 16.0    # a switching mesh's turn: T / 16 (see mesh.switch_steps)
-# with an absorbing paddle: T / 800 at level 1.5; its feedback absorbs less at coarser steps
-# (a train reflected by a wall: node / antinode 0.19 at T/740, 0.27 at T/490, 0.31 at T/370)
-STEPS_PER_PERIOD_ABSORBING = 800.0 / 1.5
+# T / 800 at level 1.5 with the tangential shift or an absorbing paddle. The crowding the
+# tangential shift leaves in the surface band grows with the step (at kd = 2.5, T/200 kept 0.71
+# of the first harmonic over 10 wavelengths, T/900 0.98); the paddle's feedback absorbs less
+# at coarser steps (a train reflected by a wall: node / antinode 0.19 at T/740, 0.31 at T/370)
+STEPS_PER_PERIOD_FINE = 800.0 / 1.5
 MAX_ASPECT = 2.0             # the cells' dx : dy at most
 MIN_PER_TRIANGLE = 4.0       # seeded particles per triangle: warned about below this
 PER_TRIANGLE = 4.0           # the rule seeds at least this × f per triangle
@@ -296,13 +298,16 @@ def _train_step(f: _Filler, data: dict, w: Waves, level: float) -> None:
     """A wave train's fixed step from the shortest wave's period, and a switching mesh's turn
     of T / 16 in steps of it."""
     T_s = w.shortest_period or w.period
-    absorbing = _lookup(data, "wavemaker.active_absorption") is True
-    n = (STEPS_PER_PERIOD_ABSORBING if absorbing else STEPS_PER_PERIOD) * level
+    fine = []
+    if _lookup(data, "particles.shift_surface") == "tangential":
+        fine.append("the tangential shift crowds the surface band more at coarser steps")
+    if _lookup(data, "wavemaker.active_absorption") is True:
+        fine.append("the absorbing paddle's feedback absorbs less at coarser steps")
+    n = (STEPS_PER_PERIOD_FINE if fine else STEPS_PER_PERIOD) * level
     of = "T" if T_s == w.period else f"T/{w.period / T_s:.0f} (the shortest wave)"
     f.set("time.dt", _nice_step(T_s / n),
           f"level {level:g}: {of} / {n:.0f} = {T_s / n:.4g} s rounded down to 2 digits "
-          f"(T = {w.period:g} s" + ("; the absorbing paddle's feedback needs the finer step)"
-                                    if absorbing else ")"))
+          f"(T = {w.period:g} s" + ("; " + "; ".join(fine) if fine else "") + ")")
     if _lookup(data, "mesh.diagonal") == "switching" and _has(data, "time.dt"):
         dt = float(_lookup(data, "time.dt"))
         steps = max(1, int(TURN_PERIODS * w.period / dt))
