@@ -1032,7 +1032,8 @@ class Resolution(_Table):
     level: float | Literal["draft", "standard", "fine"] = Field("standard",
             description="accuracy level f: 40 f cells per shortest wavelength, 1.2 f mesh "
                         "rows and 4 f particle rows per wave height, a wave train's fixed "
-                        "step T / (133 f) of the shortest wave's period; 'draft' = 1, "
+                        "step T / (133 f) of the shortest wave's period (T / (533 f) with "
+                        "the tangential shift or an absorbing paddle); 'draft' = 1, "
                         "'standard' = 1.5 (the shipped wave trains' rule), 'fine' = 2")
 
     @model_validator(mode="after")
