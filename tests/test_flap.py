@@ -167,14 +167,15 @@ NO_FILES = ["output.fields_interval=0", "output.particles_interval=0", "output.p
 def test_reduced_regular_waves_have_the_linear_theory_height(kind, tmp_path):
     """kd = 1, H = 0.05 m, the case's resolution (40 cells per wavelength, 1 per wave height,
     4 particles per wave height) in a 2.5-wavelength flume with a 1-wavelength damping zone,
-    13.5 s at Δt = 4 ms (T/406): the mean height one wavelength from the paddle against
-    Biesel's transfer function (piston H/S = 0.982, flap hinged on the bed 0.528). Measured:
-    piston 1.030 H (1.027 at the case's 2 ms, 1.020 at 8 ms), flap 1.006 H at 2 ms (the
-    13-wavelength case, 40 s: 0.994 H at 2 wavelengths). Tolerance 6%: the reduced run has
-    K_r ≈ 5% from its short damping zone, which modulates heights by ±K_r."""
+    13.5 s at Δt = 8 ms (T/203, the resolution rule's step): the mean height one wavelength
+    from the paddle against Biesel's transfer function (piston H/S = 0.982, flap hinged on the
+    bed 0.528). Measured: piston 1.020 H (1.027 at the case's 2 ms, 1.030 at 4 ms), flap
+    1.006 H at 2 ms (the 13-wavelength case, 40 s: 0.994 H at 2 wavelengths). Tolerance 6%:
+    the reduced run has K_r ≈ 5% from its short damping zone, which modulates heights by
+    ±K_r."""
     case = load_case(REGULAR, NO_FILES + [
         f"wavemaker.kind='{kind}'", "domain.length=7.85", "mesh.nx=100", "time.end=13.5",
-        "time.dt=0.004",
+        "time.dt=0.008",
         "absorption.length=3.14", "gauges.x=[3.14]", "gauges.array=[]", "gauges.near_array=[]",
         "probes.points=[]",
         "probes.wall_force=false"])
