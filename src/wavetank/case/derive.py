@@ -308,8 +308,8 @@ def _train_step(f: _Filler, data: dict, w: Waves, level: float) -> None:
     f.set("time.dt", _nice_step(T_s / n),
           f"level {level:g}: {of} / {n:.0f} = {T_s / n:.4g} s rounded down to 2 digits "
           f"(T = {w.period:g} s" + ("; " + "; ".join(fine) if fine else "") + ")")
-    if _lookup(data, "mesh.diagonal") == "switching" and _has(data, "time.dt"):
-        dt = float(_lookup(data, "time.dt"))
+    if _lookup(data, "mesh.diagonal") == "switching":
+        dt = float(_lookup(data, "time.dt"))      # the case's own or the one just set
         steps = max(1, int(TURN_PERIODS * w.period / dt))
         f.set("mesh.switch_steps", steps, f"a turn of T/16: {TURN_PERIODS * w.period:.4g} s "
               f"in steps of {dt:g} s")
