@@ -73,7 +73,14 @@ AUTO_CASES = {
     "regular_intermediate": "cases/regular_intermediate.toml",
     "regular_deep": "cases/regular_deep.toml",
     "irregular_jonswap": "cases/irregular_jonswap.toml",
+    "solitary_bar": "cases/solitary_bar.toml",
+    "runup_beach": "cases/runup_beach.toml",
 }
+# what the bar and the beach meet as shipped (validation/results/solitary_bar.json, the run's
+# own detector; runup_reduced.json): the automatic level must meet the same
+BAR_SHIPPED = {"breaking_time": 4.37, "breaking_position": 8.42}
+BAR_TOLERANCE = {"breaking_time": 0.1, "breaking_position": 0.1}   # s; m, 3 of its 0.032 m cells
+RUNUP_TOLERANCE = 0.05          # R above the rest reading within 5% of Synolakis's law
 # the keys a user no longer writes: the preset, the rule and the wave choose them
 AUTO_DROP = {"mesh": None, "particles": None, "transfer": None, "solver": None,
              "absorption": None, "time": ("step", "dt"), "wavemaker": ("ramp", "theory"),
@@ -109,8 +116,25 @@ def auto_case_data(path: Path, level) -> dict:
     return data
 
 
-def accuracy(name: str, s: dict) -> dict:
-    """The figure each case is validated on, and whether it meets its target (issue #30)."""
+def accuracy(name: str, s: dict, run_dir: Path | None = None, case=None) -> dict:
+    """The figure each case is validated on, and whether it meets its target (issue #30).
+    The run-up beach reads its run folder (``run_dir``) and ``case``."""
+    if name == "solitary_bar":
+        f = {k: s.get(k) for k in ("breaking_time", "breaking_position", "breaking_depth",
+                                    "breaker_type_predicted", "breaker_type_observed",
+                                    "celerity_measured", "celerity_theory")}
+        f["height_at_gauges"] = s.get("height_at_gauges")
+        f["shipped"] = BAR_SHIPPED
+        f["meets"] = bool(all(f[k] is not None and abs(f[k] - v) <= BAR_TOLERANCE[k]
+                              for k, v in BAR_SHIPPED.items()))
+        return f
+    if name == "runup_beach":
+        from wavetank.diagnostics.runup import runup_metrics
+        m, _ = runup_metrics(run_dir, case)
+        f = {k: m[k] for k in ("runup_max_over_depth", "runup_at_rest", "synolakis_toe",
+                               "height_at_toe_over_target", "runup_above_rest_over_synolakis_toe")}
+        f["meets"] = bool(abs(f["runup_above_rest_over_synolakis_toe"] - 1.0) <= RUNUP_TOLERANCE)
+        return f
     if name == "table1":
         per = abs(s["period_measured"] / s["period_theory"] - 1.0)
         loss = s["energy_loss_after_4_periods"]
@@ -167,7 +191,7 @@ def run_auto(names, level, out: Path, overrides=(), tag: str = "",
             r.update(case=AUTO_CASES[name], level=lev, overrides=list(overrides),
                      wall_seconds_with_setup_and_output=total,
                      derived={d.key: d.value for d in case.derived},
-                     accuracy=accuracy(name, s))
+                     accuracy=accuracy(name, s, out / key, case))
             results[key] = r
             print(f"{key:30s} {s['steps']:6d} steps  {total:7.1f} s  {r['accuracy']}",
                   flush=True)
