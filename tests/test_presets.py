@@ -228,6 +228,29 @@ def test_a_train_over_a_bar_steps_by_its_third_harmonic():
     assert "T/3" in why
 
 
+def test_a_shallow_steep_train_steps_by_the_gravity_bound():
+    """kd = 0.5, H = 5 cm at d = 0.5 m: Ursell number H λ² / d³ = 15.8 > 8, so the step is
+    0.063 √(h_min / g) on the rule's cells instead of T / 200; at H = 2 cm (U = 6.3) and at
+    kd = 1 (U = 3.8) it stays T / 200. On a mesh the case gives, h_min is its cells'."""
+    T = _period_of_kd(0.5)
+    c = case_from_dict(_train(T, 0.05, length=40.0, numerics="wavetank",
+                              resolution={"level": "standard"}))
+    h = math.sqrt(40.0 / c.mesh.nx * c.domain.height / c.mesh.ny)
+    cap = 0.063 * math.sqrt(h / G)
+    assert cap < T / 200
+    assert 0.9 * cap < c.time.dt <= cap
+    why = next(d.reason for d in c.derived if d.key == "time.dt")
+    assert "Ursell number" in why and "15.8" in why
+    c = case_from_dict(_train(T, 0.02, length=40.0, numerics="wavetank",
+                              resolution={"level": "standard"}))
+    assert T / 200 * 0.9 < c.time.dt <= T / 200
+    c = case_from_dict(_train(T, 0.05, length=40.0, numerics="wavetank",
+                              mesh={"kind": "structured", "nx": 400, "ny": 20},
+                              particles={"spacing": 0.01}))
+    h = math.sqrt(40.0 / 400 * 0.8333333333333334 / 20)
+    assert 0.9 * 0.063 * math.sqrt(h / G) < c.time.dt <= 0.063 * math.sqrt(h / G)
+
+
 def test_derived_values_in_case_toml_and_show(capsys, tmp_path):
     T = _period_of_kd(2.5)
     p = tmp_path / "deep.toml"

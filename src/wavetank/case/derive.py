@@ -38,6 +38,12 @@ TURN_PERIODS = 1.0 / 16.0    # a switching mesh's turn: T / 16 (see mesh.switch_
 # of the first harmonic over 10 wavelengths, T/900 0.98); the paddle's feedback absorbs less
 # at coarser steps (a train reflected by a wall: node / antinode 0.19 at T/740, 0.31 at T/370)
 STEPS_PER_PERIOD_FINE = 800.0 / 1.5
+# a shallow, steep train (Ursell number H λ² / d³ above URSELL_STEEP) gains energy at coarse
+# steps with the free shift: a kd = 0.5 standing wave (U = 16) in a closed basin gains 3% of
+# its energy per period at Δt = 0.127 √(h/g) and none at 0.063, where kd = 1 (U = 3.8) gains
+# none at 0.127 on the same cells. Its step is held to the free shift's gravity bound
+URSELL_STEEP = 8.0
+STEEP_TRAIN_GRAVITY_CFL = 0.063
 MAX_ASPECT = 2.0             # the cells' dx : dy at most
 MIN_PER_TRIANGLE = 4.0       # seeded particles per triangle: warned about below this
 PER_TRIANGLE = 4.0           # the rule seeds at least this × f per triangle
@@ -275,8 +281,9 @@ def _wavetank(f: _Filler, data: dict, w: Waves | None, level: float) -> None:
                   "the tangential shift lets the surface layer crowd; the volume correction "
                   "keeps its volume")
         f.set("time.step", "fixed", "a wave train: a fixed step of the period")
-        if _lookup(data, "time.step") == "fixed":
-            _train_step(f, data, w, level)
+        if _lookup(data, "time.step") == "fixed" and not isinstance(data.get("resolution"),
+                                                                      dict):
+            _train_step(f, data, w, level)        # with [resolution]: once the mesh is set
         return
     if w.kind == "solitary":
         if w.beach:
@@ -305,14 +312,43 @@ def _train_step(f: _Filler, data: dict, w: Waves, level: float) -> None:
         fine.append("the absorbing paddle's feedback absorbs less at coarser steps")
     n = (STEPS_PER_PERIOD_FINE if fine else STEPS_PER_PERIOD) * level
     of = "T" if T_s == w.period else f"T/{w.period / T_s:.0f} (the shortest wave)"
-    f.set("time.dt", _nice_step(T_s / n),
-          f"level {level:g}: {of} / {n:.0f} = {T_s / n:.4g} s rounded down to 2 digits "
-          f"(T = {w.period:g} s" + ("; " + "; ".join(fine) if fine else "") + ")")
+    dt = T_s / n
+    why = (f"level {level:g}: {of} / {n:.0f} = {T_s / n:.4g} s rounded down to 2 digits "
+           f"(T = {w.period:g} s" + ("; " + "; ".join(fine) if fine else "") + ")")
+    ursell = w.height * w.wavelength ** 2 / w.depth ** 3
+    h = _h_min(data)
+    if ursell > URSELL_STEEP and h is not None and \
+            _lookup(data, "particles.shift_surface") in ("free", "water", None):
+        from .schema import Fluid
+        g = Fluid.model_validate(_table(data, "fluid")).gravity
+        cap = STEEP_TRAIN_GRAVITY_CFL * math.sqrt(h / g)
+        if cap < dt:
+            dt = cap
+            why = (f"{STEEP_TRAIN_GRAVITY_CFL:g} √(h_min / g) = {cap:.4g} s rounded down to 2 "
+                   f"digits (h_min = {h:.4g} m): a shallow, steep train (Ursell number "
+                   f"H λ² / d³ = {ursell:.3g} > {URSELL_STEEP:g}) gains energy at coarser "
+                   f"steps; {of} / {n:.0f} would be {T_s / n:.4g} s")
+    f.set("time.dt", _nice_step(dt), why)
     if _lookup(data, "mesh.diagonal") == "switching":
         dt = float(_lookup(data, "time.dt"))      # the case's own or the one just set
         steps = max(1, int(TURN_PERIODS * w.period / dt))
         f.set("mesh.switch_steps", steps, f"a turn of T/16: {TURN_PERIODS * w.period:.4g} s "
               f"in steps of {dt:g} s")
+
+
+def _h_min(data: dict) -> float | None:
+    """The smallest cell size √(2 A) the simulation's step bound uses, from the mesh keys
+    (None where they are not set yet)."""
+    kind = _lookup(data, "mesh.kind")
+    if kind in (None, "structured"):
+        nx, ny = _lookup(data, "mesh.nx"), _lookup(data, "mesh.ny")
+        L, Hd = _lookup(data, "domain.length"), _lookup(data, "domain.height")
+        if None in (nx, ny, L, Hd):
+            return None
+        per_cell = 4.0 if _lookup(data, "mesh.diagonal") == "crossed" else 2.0   # triangles
+        return math.sqrt(2.0 * float(L) / nx * float(Hd) / ny / per_cell)
+    hs = _lookup(data, "mesh.size_surface") or _lookup(data, "mesh.size")
+    return None if hs is None else math.sqrt(2.0 * 0.433) * float(hs)
 
 
 def _train_extras(f: _Filler, data: dict, w: Waves | None) -> None:

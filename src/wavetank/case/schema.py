@@ -1033,7 +1033,9 @@ class Resolution(_Table):
             description="accuracy level f: 40 f cells per shortest wavelength, 1.2 f mesh "
                         "rows and 4 f particle rows per wave height, a wave train's fixed "
                         "step T / (133 f) of the shortest wave's period (T / (533 f) with "
-                        "the tangential shift or an absorbing paddle); 'draft' = 1, "
+                        "the tangential shift or an absorbing paddle; at most "
+                        "0.063 √(h_min / g) for a shallow, steep train, H λ² / d³ > 8); "
+                        "'draft' = 1, "
                         "'standard' = 1.5 (the shipped wave trains' rule), 'fine' = 2")
 
     @model_validator(mode="after")
