@@ -21,7 +21,9 @@ With ``--auto`` (the shipped cases at their automatic resolution) the entries go
 ``benchmarks/results/time_to_accuracy.json`` under ``runs``, each with the ``--rule`` text; the
 ``--runs`` cases of the same invocation go there too (as ``shipped_<name>``, with their
 accuracy figures), with the wall-time ratio of each shipped run to each automatic one, so a
-cost ratio comes from one run of the benchmark on one machine.
+cost ratio comes from one run of the benchmark on one machine. ``--reanalyse NAME=DIR``
+makes the same entry from a finished run folder of such a case (its ``case.toml`` and
+``summary.json``; the wall time is the run's own, without set-up).
 """
 from __future__ import annotations
 
@@ -198,6 +200,25 @@ def run_auto(names, level, out: Path, overrides=(), tag: str = "",
     return results
 
 
+def reanalyse(name: str, run_dir: Path, level) -> dict:
+    """The ``run_auto`` entry of case ``name`` from its finished run folder ``run_dir``."""
+    if name not in AUTO_CASES:
+        raise SystemExit(f"--reanalyse {name}: not one of {', '.join(AUTO_CASES)}")
+    summary = run_dir / "summary.json"
+    if not summary.exists():
+        raise SystemExit(f"--reanalyse: {summary} is missing; is the run finished?")
+    s = json.loads(summary.read_text())
+    case = load_case(run_dir / "case.toml")
+    r = {k: s.get(k) for k in KEEP}
+    r.update(case=AUTO_CASES[name], level=level, overrides=[], reanalysed=True,
+             wall_seconds_with_setup_and_output=None,
+             derived={d.key: d.value for d in case.derived},
+             accuracy=accuracy(name, s, run_dir, case))
+    print(f"{run_dir.name:30s} {s['steps']:6d} steps  {s['wall_seconds']:7.1f} s  "
+          f"{r['accuracy']}", flush=True)
+    return {run_dir.name: r}
+
+
 KEEP = ["status", "steps", "dt", "dt_smallest", "dt_largest", "wall_seconds", "seconds_per_step",
         "phase_seconds", "threads", "particles", "cells", "period_measured", "period_theory",
         "energy_loss_after_4_periods", "amplitude_ratio_after_4_periods", "crest_height_t8",
@@ -224,9 +245,20 @@ def main(argv=None) -> dict:
                     "rule made the cases (stored as each entry's 'rule')")
     ap.add_argument("--tag", default="", help="--auto: a suffix for this invocation's entry "
                     "names, so they do not replace earlier ones")
+    ap.add_argument("--reanalyse", action="append", default=[], metavar="NAME=DIR",
+                    help="the entry of --auto case NAME from its finished run folder DIR "
+                    "(stored under the folder's name)")
     args = ap.parse_args(argv)
     tag = f"_{args.tag}" if args.tag else ""
     res = {}
+    if args.reanalyse:
+        for item in args.reanalyse:
+            name, _, folder = item.partition("=")
+            res.update(reanalyse(name, Path(folder), args.level))
+        for r in res.values():
+            r["rule"] = args.rule
+        _store_accuracy(args, res, {})
+        return res
     if args.auto:
         names = list(AUTO_CASES) if args.auto == "all" else args.auto.split(",")
         for lv in args.level.split(","):          # several levels run one after the other

@@ -130,7 +130,9 @@ def test_wavetank_solitary_and_beach():
     data = tomllib.loads((ROOT / "cases" / "runup_beach.toml").read_text())
     del data["particles"]["shift_surface"]
     data["numerics"] = "wavetank"
-    assert case_from_dict(data).particles.shift_surface == "tangential"
+    on_beach = case_from_dict(data)
+    assert on_beach.particles.shift_surface == "water"        # keeps the height to the toe
+    assert on_beach.time.gravity_cfl is None     # the default bound, not the flat bed's twice
 
 
 def test_resolution_rule_numbers_by_hand():

@@ -286,12 +286,10 @@ def _wavetank(f: _Filler, data: dict, w: Waves | None, level: float) -> None:
             _train_step(f, data, w, level)        # with [resolution]: once the mesh is set
         return
     if w.kind == "solitary":
-        if w.beach:
-            f.set("particles.shift_surface", "tangential", "a beach: the shift moves the "
-                  "surface particles only along it")
-        else:
-            f.set("particles.shift_surface", "water", "a single solitary wave: the "
-                  "water-weighted shift keeps its height")
+        f.set("particles.shift_surface", "water", "a single solitary wave: the "
+              "water-weighted shift keeps its height" + (
+                  " (on the way to a beach too: the tangential shift loses 9% of it "
+                  "before the toe)" if w.beach else ""))
         f.set("wavemaker.theory", "grimshaw", "a solitary wave: the third-order paddle "
               "makes the wave closer to the exact one")
         if _lookup(data, "particles.shift_surface") == "water" and w.bed_flat:
