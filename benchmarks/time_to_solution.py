@@ -212,10 +212,12 @@ def reanalyse(name: str, run_dir: Path, level) -> dict:
     r = {k: s.get(k) for k in KEEP}
     r.update(case=AUTO_CASES[name], level=level, overrides=[], reanalysed=True,
              wall_seconds_with_setup_and_output=None,
+             wall_seconds_all_legs=s.get("wall_seconds_all_legs"),    # a restarted run's sum
              derived={d.key: d.value for d in case.derived},
              accuracy=accuracy(name, s, run_dir, case))
-    print(f"{run_dir.name:30s} {s['steps']:6d} steps  {s['wall_seconds']:7.1f} s  "
-          f"{r['accuracy']}", flush=True)
+    wall = s.get("wall_seconds_all_legs") or s["wall_seconds"]
+    print(f"{run_dir.name:30s} {s['steps']:6d} steps  {wall:7.1f} s  {r['accuracy']}",
+          flush=True)
     return {run_dir.name: r}
 
 
