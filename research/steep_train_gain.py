@@ -28,19 +28,27 @@ DEPTH = 0.5
 G = 9.81
 
 
-def basin(kd: float, dt: float, alpha: float = 0.02, periods: float = 20.0) -> dict:
-    """The closed basin of one wavelength at kd with the rule's standard cells (d = 0.5 m)."""
+def basin(kd: float, dt: float, alpha: float = 0.02, periods: float = 20.0,
+          cells: tuple | None = None, spacing: float = 0.05 / 6.0,
+          amplitude: float = 0.025, particles: dict | None = None) -> dict:
+    """The closed basin of one wavelength at kd with the rule's standard cells (d = 0.5 m), or
+    with ``cells = (dx, dy, height)`` (a flume's cells, the basin's length rounded to them)."""
     lam = 2.0 * math.pi * DEPTH / kd
-    height = 0.708333333 if kd < 0.75 else 0.8333333333333334
-    ny = 26 if kd < 0.75 else 30
-    nx = int(round(lam / min(lam / 60.0, 2.0 * 0.05 / 1.8)))   # 60 per λ, 2 : 1 on H / 1.8
+    if cells is None:
+        height = 0.708333333 if kd < 0.75 else 0.8333333333333334
+        ny = 26 if kd < 0.75 else 30
+        nx = int(round(lam / min(lam / 60.0, 2.0 * 0.05 / 1.8)))   # 60 per λ, 2 : 1 on H / 1.8
+    else:
+        dx, dy, height = cells
+        nx, ny = int(round(lam / dx)), int(round(height / dy))
     T = period(kd)
     return {
         "numerics": "wavetank",
         "domain": {"length": lam, "height": height},
         "mesh": {"kind": "structured", "nx": nx, "ny": ny, "diagonal": "right"},
-        "initial": {"depth": DEPTH, "surface": "cosine", "amplitude": 0.025, "wavelength": lam},
-        "particles": {"spacing": 0.05 / 6.0, "shift_surface": "free"},
+        "initial": {"depth": DEPTH, "surface": "cosine", "amplitude": amplitude,
+                    "wavelength": lam},
+        "particles": {"spacing": spacing, "shift_surface": "free", **(particles or {})},
         "transfer": {"pic_fraction": alpha},
         "boundaries": {"top": "open"},
         "time": {"step": "fixed", "dt": dt, "end": round(periods * T, 3)},
@@ -57,7 +65,12 @@ def period(kd: float) -> float:
     return 2.0 * math.pi / math.sqrt(G * k * math.tanh(kd))
 
 
-# name: (kd, Δt, α, periods)
+# irregular_jonswap's cells: at the automatic level (553 x 40 over 24.6 x 0.8 m) and as
+# shipped (480 x 24); its peak kd (Tp = 1.6 s) and a = Hs / 2
+JONSWAP_KD = 1.02
+JONSWAP_AUTO = (24.6 / 553, 0.02, 0.8)
+JONSWAP_SHIPPED = (24.6 / 480, 0.8 / 24, 0.8)
+# name: (kd, Δt, α, periods[, basin's keyword arguments])
 VARIANTS = {
     "kd0.5_dt4": (0.5, 0.004, 0.02, 20.0),
     "kd0.5_dt8": (0.5, 0.008, 0.02, 20.0),
@@ -67,6 +80,53 @@ VARIANTS = {
     "kd0.5_dt14_alpha0.07": (0.5, 0.014, 0.07, 10.0),
     "kd1_dt4": (1.0, 0.004, 0.02, 18.5),
     "kd1_dt8": (1.0, 0.008, 0.02, 18.5),
+    # the JONSWAP flume's cells with its shipped particles (6.4 per triangle on the automatic
+    # cells), the automatic level's (10 per triangle) and the shipped cells (12.3 per triangle)
+    "jonswap_auto_cells_p8.33": (JONSWAP_KD, 0.008, 0.02, 20.0,
+                                 {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
+                                  "amplitude": 0.02}),
+    "jonswap_auto_cells_p6.67": (JONSWAP_KD, 0.008, 0.02, 20.0,
+                                 {"cells": JONSWAP_AUTO, "spacing": 0.02 / 3.0,
+                                  "amplitude": 0.02}),
+    "jonswap_auto_cells_p6.09": (JONSWAP_KD, 0.008, 0.02, 20.0,
+                                 {"cells": JONSWAP_AUTO, "spacing": 0.00609,
+                                  "amplitude": 0.02}),
+    "jonswap_shipped_cells_p8.33": (JONSWAP_KD, 0.008, 0.02, 20.0,
+                                    {"cells": JONSWAP_SHIPPED, "spacing": 0.05 / 6.0,
+                                     "amplitude": 0.02}),
+    # the same at half the step, with finer particles (14.4 per triangle), and on cells of
+    # the automatic cells' area stood upright (6.4 per triangle, 4.8 particle rows a cell)
+    "jonswap_auto_cells_p8.33_dt4": (JONSWAP_KD, 0.004, 0.02, 20.0,
+                                     {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
+                                      "amplitude": 0.02}),
+    "jonswap_auto_cells_p6.67_dt4": (JONSWAP_KD, 0.004, 0.02, 20.0,
+                                     {"cells": JONSWAP_AUTO, "spacing": 0.02 / 3.0,
+                                      "amplitude": 0.02}),
+    "jonswap_auto_cells_p5.56": (JONSWAP_KD, 0.008, 0.02, 20.0,
+                                 {"cells": JONSWAP_AUTO, "spacing": 0.05 / 9.0,
+                                  "amplitude": 0.02}),
+    "jonswap_upright_cells_p8.33": (JONSWAP_KD, 0.008, 0.02, 20.0,
+                                    {"cells": (JONSWAP_AUTO[0] / 2.0, 0.04, 0.8),
+                                     "spacing": 0.05 / 6.0, "amplitude": 0.02}),
+    # 6.4 per triangle without the shift, and with the shift carrying the velocity along
+    "jonswap_auto_cells_p8.33_noshift": (JONSWAP_KD, 0.008, 0.02, 20.0,
+                                         {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
+                                          "amplitude": 0.02,
+                                          "particles": {"shift_time": 0.0}}),
+    "jonswap_auto_cells_p8.33_carry": (JONSWAP_KD, 0.008, 0.02, 20.0,
+                                       {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
+                                        "amplitude": 0.02,
+                                        "particles": {"shift_carry_velocity": True}}),
+    "jonswap_auto_cells_p8.33_tangential": (JONSWAP_KD, 0.008, 0.02, 20.0,
+                                            {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
+                                             "amplitude": 0.02,
+                                             "particles": {"shift_surface": "tangential"}}),
+    "jonswap_auto_cells_p8.33_water": (JONSWAP_KD, 0.008, 0.02, 20.0,
+                                       {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
+                                        "amplitude": 0.02,
+                                        "particles": {"shift_surface": "water"}}),
+    # regular_intermediate's cells at standard (0.052 x 0.028 m) with 6.4 per triangle
+    "kd1_dt8_p10.6": (1.0, 0.008, 0.02, 18.5, {"spacing": 0.0106}),
 }
 
 
@@ -91,10 +151,17 @@ def analyse(run: Path, kd: float, dt: float) -> dict:
     import tomllib
     case = tomllib.loads((run / "case.toml").read_text())
     L, H = case["domain"]["length"], case["domain"]["height"]
-    h = math.sqrt(L / case["mesh"]["nx"] * H / case["mesh"]["ny"])
+    dx, dy = L / case["mesh"]["nx"], H / case["mesh"]["ny"]
+    h = math.sqrt(dx * dy)
+    s = case["particles"]["spacing"]
+    height = 2.0 * case["initial"]["amplitude"]
     return {"kd": kd, "dt": dt, "period": T, "steps_per_period": T / dt,
-            "gravity_number": dt / math.sqrt(h / G), "ursell": 0.05 * (2 * math.pi * DEPTH / kd)
-            ** 2 / DEPTH ** 3, "alpha": case["transfer"]["pic_fraction"],
+            "gravity_number": dt / math.sqrt(h / G),
+            "ursell": height * (2 * math.pi * DEPTH / kd) ** 2 / DEPTH ** 3,
+            "cell": [dx, dy], "particle_spacing": s,
+            "particles_per_triangle": 0.5 * dx * dy / s ** 2,
+            "particle_rows_per_cell_row": dy / s,
+            "alpha": case["transfer"]["pic_fraction"],
             "t_end": float(t[-1]), "energy_every_2_periods": energy,
             "wall_half_range_every_2_periods": amp,
             "energy_growth_per_period": None if slope is None else float(math.expm1(slope))}
@@ -117,10 +184,10 @@ def main(argv=None) -> dict:
     report = Path(args.report)
     results = json.loads(report.read_text()) if report.exists() else {}
     for name in args.only or list(VARIANTS):
-        kd, dt, alpha, periods = VARIANTS[name]
+        kd, dt, alpha, periods, *extra = VARIANTS[name]
         run = Path(args.out) / name
         if not args.analyse_only:
-            case = case_from_dict(basin(kd, dt, alpha, periods))
+            case = case_from_dict(basin(kd, dt, alpha, periods, **(extra[0] if extra else {})))
             try:
                 Simulation(case, run, overwrite=True).run()
             except Exception as err:               # a blow-up: keep what was written
