@@ -4,7 +4,10 @@ A standing wave of the wave-train rule's cells and particles at ``standard`` (d 
 rows per wave height, cells at most 2 : 1, 0.00833 m particles, ``numerics = "wavetank"`` with
 the free shift) in a basin one wavelength long, with no paddle and no damping zone: whatever
 energy it gains, the method made. kd = 0.5 with a = 2.5 cm is the decay flume's wave (H λ² / d³
-= 15.8); kd = 1 on the same cells is ``regular_intermediate``'s (3.8). Each variant runs
+= 15.8); kd = 1 on the same cells is ``regular_intermediate``'s (3.8). The ``jonswap_*``
+variants put the JONSWAP sea's peak wave (kd = 1.02, a = Hs / 2 = 2 cm) on that flume's cells
+at the automatic level (553 x 40 over 24.6 x 0.8 m) and as shipped (480 x 24), with particle
+spacings from 6.4 to 14.4 per triangle and each shift mode. Each variant runs
 ``--periods`` periods at a fixed step; per two periods the script keeps the water's energy
 E / E0 and the half range of the surface at the wall, and fits the energy's growth per period
 over all but the first two periods (the start-up).
@@ -146,8 +149,12 @@ def analyse(run: Path, kd: float, dt: float) -> dict:
         amp.append(float(0.5 * (wall[m].max() - wall[m].min())))
         energy.append(float(np.interp(2 * (k + 1) * T, t, E)))
     keep = t >= 2.0 * T
-    slope = np.polyfit(t[keep] / T, np.log(np.maximum(E[keep], 1e-9)), 1)[0] \
-        if keep.sum() > 10 else None
+    # the energy relative to still water goes negative where unshifted particles crowd (the
+    # potential energy's reference is the seeded density): the wall's range tells then
+    slope = np.polyfit(t[keep] / T, np.log(E[keep]), 1)[0] \
+        if keep.sum() > 10 and E[keep].min() > 0 else None
+    amp_slope = np.polyfit(2.0 * np.arange(1, len(amp)), np.log(amp[1:]), 1)[0] \
+        if len(amp) > 3 and min(amp) > 0 else None
     import tomllib
     case = tomllib.loads((run / "case.toml").read_text())
     L, H = case["domain"]["length"], case["domain"]["height"]
@@ -164,7 +171,9 @@ def analyse(run: Path, kd: float, dt: float) -> dict:
             "alpha": case["transfer"]["pic_fraction"],
             "t_end": float(t[-1]), "energy_every_2_periods": energy,
             "wall_half_range_every_2_periods": amp,
-            "energy_growth_per_period": None if slope is None else float(math.expm1(slope))}
+            "energy_growth_per_period": None if slope is None else float(math.expm1(slope)),
+            "wall_range_growth_per_period": None if amp_slope is None
+            else float(math.expm1(amp_slope))}
 
 
 def main(argv=None) -> dict:
@@ -196,8 +205,10 @@ def main(argv=None) -> dict:
             continue
         results[name] = analyse(run, kd, dt)
         r = results[name]
-        print(f"{name:24s} G {r['gravity_number']:.3f}  growth per period "
-              f"{r['energy_growth_per_period']:+.4f}  E: "
+        eg, ag = r["energy_growth_per_period"], r["wall_range_growth_per_period"]
+        print(f"{name:24s} G {r['gravity_number']:.3f}  growth per period: energy "
+              + ("-" if eg is None else f"{eg:+.4f}") + ", wall range "
+              + ("-" if ag is None else f"{ag:+.4f}") + "  E: "
               + " ".join(f"{x:.3f}" for x in r["energy_every_2_periods"]), flush=True)
         report.parent.mkdir(parents=True, exist_ok=True)
         atomic_write_json(report, results)
