@@ -87,6 +87,8 @@ RUNUP_TOLERANCE = 0.05          # R above the rest reading within 5% of Synolaki
 AUTO_DROP = {"mesh": None, "particles": None, "transfer": None, "solver": None,
              "absorption": None, "time": ("step", "dt"), "wavemaker": ("ramp", "theory"),
              "gauges": ("array", "near_array")}
+IRREGULAR_FIGURES = ["generated_height_over_target", "height_far_over_near",
+                     "reflection_coefficient_noise_corrected"]
 WAVE_TRAIN_FIGURES = ["generated_first_harmonic_over_target",
                       "incident_first_harmonic_far_over_near",
                       "reflection_coefficient_first_harmonic_at_array"]
@@ -151,6 +153,18 @@ def accuracy(name: str, s: dict, run_dir: Path | None = None, case=None) -> dict
         return {"height_12m_over_3m": kept, "celerity_error": cel, "height_target": need,
                 "meets": bool(kept is not None and cel is not None and kept >= need
                               and abs(cel) <= 0.005)}
+    if name == "irregular_jonswap" and run_dir is not None:
+        # an irregular sea: Hs one wavelength out, the far over near Hs, K_r above the
+        # array's noise floor (validation/wave_trains.py's figures, from the run folder)
+        from wavetank.diagnostics.wave_trains import wave_train_figures_of_run
+        w = wave_train_figures_of_run(run_dir)
+        f = {k: w.get(k) for k in IRREGULAR_FIGURES}
+        g, h, kr = (f[k] for k in IRREGULAR_FIGURES)
+        f["reflection_coefficient"] = w.get("reflection_coefficient")
+        f["reflection_noise_floor"] = w.get("reflection_noise_floor")
+        f["meets"] = bool(None not in (g, h, kr) and abs(g - 1.0) <= 0.03 and h >= 0.97
+                          and kr < 0.05)
+        return f
     f = {k: s.get(k) for k in WAVE_TRAIN_FIGURES}
     g, h, kr = (f[k] for k in WAVE_TRAIN_FIGURES)
     f["meets"] = bool(None not in (g, h, kr) and abs(g - 1.0) <= 0.03 and h >= 0.97

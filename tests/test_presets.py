@@ -136,9 +136,8 @@ def test_wavetank_solitary_and_beach():
 
 
 def test_resolution_rule_numbers_by_hand():
-    """kd = 1 at d = 0.5 m: λ = π m; H = 5 cm; level 1.5: 60 cells per λ, 1.8 rows per H (the
-    shipped regular_intermediate's mesh), 14 particles per triangle (a train with the free
-    shift; 6 per H would seed 10.4), Δt = T/200 rounded down."""
+    """kd = 1 at d = 0.5 m: λ = π m; H = 5 cm; level 1.5: 60 cells per λ, 1.8 rows and 6
+    particles per H (the shipped regular_intermediate's mesh), Δt = T/200 rounded down."""
     T = _period_of_kd(1.0)
     c = case_from_dict(_train(T, 0.05, numerics="wavetank",
                               resolution={"level": "standard"}))
@@ -146,22 +145,18 @@ def test_resolution_rule_numbers_by_hand():
     assert c.mesh.kind == "structured"
     assert c.mesh.nx == math.ceil(40.84 / dx * 0.999) == 780
     assert c.mesh.ny == 30                  # 0.8333 / (0.05 / 1.8) = 30 rows, 18 below d
-    tri = 40.84 / 780 * (0.8333333 / 30) / 2
-    assert c.particles.spacing == pytest.approx(math.sqrt(tri / 14), rel=1e-5)
-    assert c.particles.spacing < 0.05 / 6
+    assert c.particles.spacing == pytest.approx(0.05 / 6, rel=1e-5)
     assert c.time.dt == 0.0081              # T / 200 = 0.00813, 2 digits
     # an absorbing paddle keeps the finer step, T / 800 (its feedback absorbs less at T/200)
     data = _train(T, 0.05, numerics="wavetank", resolution={"level": "standard"})
     data["wavemaker"]["active_absorption"] = True
     c = case_from_dict(data)
     assert c.time.dt == 0.002
-    # level 1 ("draft"): 40 cells per λ, 1.2 rows per H, 14 per triangle (4 per H would
-    # seed 6.5)
+    # level 1 ("draft"): 40 cells per λ, 1.2 rows and 4 particles per H
     c = case_from_dict(_train(T, 0.05, numerics="wavetank", resolution={"level": "draft"}))
     assert c.mesh.nx == math.ceil(40.84 / (math.pi / 40) * 0.999) == 520
     assert c.mesh.ny == math.ceil(0.8333333 / (0.05 / 1.2) * 0.999) == 20
-    tri = 40.84 / 520 * (0.8333333 / 20) / 2
-    assert c.particles.spacing == pytest.approx(math.sqrt(tri / 14), rel=1e-5)
+    assert c.particles.spacing == pytest.approx(0.05 / 4, rel=1e-5)
     assert c.time.dt == 0.012               # T / 133 = 0.0122, 2 digits
     # the standing wave at level 1: λ = 20 m, H = 1 m → 0.5 m columns; rows the finer of
     # H / 1.2 and 16 / 1.5 over the depth (5 m = min(d, λ/2)): 0.469 m, 21.3 → 22 rows (the
@@ -333,25 +328,25 @@ def test_warns_on_a_short_damping_zone_and_few_rows_per_height():
     assert any("particle rows per wave height" in n for n in notes)
 
 
-def test_free_shift_train_warned_below_8_per_triangle_and_seeded_at_14():
+def test_free_shift_train_warned_below_8_per_triangle():
     """The free shift feeds a wave train where few particles share a triangle (a closed
-    basin on the JONSWAP cells: +14% energy per period at 6.4 per triangle, none at 14.4):
-    6.4 per triangle is warned about with the spacing for 14; 12 is not; the tangential
-    shift (kd ≥ 2) keeps the generic floor, 4 f per triangle."""
+    basin, kd = 1: +10 to +14% energy per period at 6.4 per triangle, on the JONSWAP sea's
+    cells and on regular_intermediate's): 6.4 per triangle is warned about, with the spacing
+    for 10; 12 is not; the rule keeps its own count (6 per wave height at standard)."""
     T = _period_of_kd(1.0)
     mesh = {"kind": "structured", "nx": 553, "ny": 40}            # 0.0445 × 0.02 m cells
     tri = 24.6 / 553 * 0.02 / 2
     warned = case_from_dict(_train(T, 0.04, length=24.6, dom_height=0.8, mesh=mesh,
                                    particles={"spacing": 0.05 / 6})).notes
     fix = [n for n in warned if "with the free shift a wave train gains energy" in n]
-    assert len(fix) == 1 and f"{math.sqrt(tri / 14):.4g}" in fix[0]
+    assert len(fix) == 1 and f"{math.sqrt(tri / 10):.4g}" in fix[0]
     quiet = case_from_dict(_train(T, 0.04, length=24.6, dom_height=0.8, mesh=mesh,
                                   particles={"spacing": math.sqrt(tri / 12)})).notes
     assert not any("with the free shift" in n for n in quiet)
-    deep = case_from_dict(_train(_period_of_kd(2.5), 0.03, numerics="wavetank",
+    auto = case_from_dict(_train(T, 0.04, length=24.6, dom_height=0.8, numerics="wavetank",
                                  resolution={"level": "standard"}))
-    assert deep.particles.shift_surface == "tangential"
-    assert deep.particles.spacing == pytest.approx(0.03 / 6, rel=1e-5)   # 6 per H binds
+    assert auto.particles.spacing == pytest.approx(0.04 / 6, rel=1e-5)
+    assert not any("with the free shift" in n for n in auto.notes)
 
 
 @pytest.mark.parametrize("name, old", [

@@ -48,12 +48,13 @@ MAX_ASPECT = 2.0             # the cells' dx : dy at most
 MIN_PER_TRIANGLE = 4.0       # seeded particles per triangle: warned about below this
 PER_TRIANGLE = 4.0           # the rule seeds at least this × f per triangle
 # a wave train with the free shift: the shift, working on the wave's own crowding, feeds the
-# wave where few particles share a triangle. A kd = 1 standing wave in a closed basin on the
-# JONSWAP sea's cells gains per period +14% of its energy at 6.4 per triangle, +1.4% at 10,
-# +0.6% at 12 and none at 14.4 (research/steep_train_gain.py); the rule seeds at least
-# TRAIN_PER_TRIANGLE and warns below TRAIN_MIN_PER_TRIANGLE
-TRAIN_PER_TRIANGLE = 14.0
+# wave where few particles share a triangle. A kd = 1 standing wave in a closed basin gains
+# +10 to +14% of its energy per period at 6.4 per triangle, on the JONSWAP sea's cells and on
+# regular_intermediate's (research/steep_train_gain.py); warned about below this. More
+# particles do not help everywhere: at 14 per triangle regular_intermediate keeps only 0.90
+# of its first harmonic over 10 wavelengths (1.03 at 10.4), so the rule does not raise them
 TRAIN_MIN_PER_TRIANGLE = 8.0
+TRAIN_SPACING_PER_TRIANGLE = 10.0   # the warning's fix: the standard level's own count
 ROWS_PER_DEPTH = 16.0 / 1.5  # mesh rows × f over the depth the wave reaches, min(d, λ/2)
 # a solitary wave over a flat bed: square cells, 12 f/1.5 rows over the depth (d/12 at level
 # 1.5) and at least 8.33 f particles per triangle (one particle spacing of d/60 at 1.5); at 6
@@ -467,17 +468,10 @@ def _resolution(f: _Filler, data: dict, w: Waves, level: float) -> None:
         hs_v = float(_lookup(data, "mesh.size_surface") or _lookup(data, "mesh.size"))
         area = 0.433 * hs_v * hs_v
     per_tri = (SOLITARY_PER_TRIANGLE if solitary else PER_TRIANGLE) * level
-    free_train = w.kind == "train" and _lookup(data, "particles.shift_surface") in ("free",
-                                                                                     None)
-    floor = free_train and TRAIN_PER_TRIANGLE > per_tri
-    if floor:
-        per_tri = TRAIN_PER_TRIANGLE
     sp_h = w.height / pph
     sp_c = math.sqrt(area / per_tri)
     sp = min(sp_h, sp_c)
     why = (f"{lv}: {pph:g} particle rows per wave height (H = {w.height:.4g} m)" if sp == sp_h
-           else f"{per_tri:g} particles per triangle (finer than {pph:g} per wave height): "
-                "with the free shift a wave train gains energy with fewer" if floor
            else f"{lv}: {per_tri:g} particles per triangle (finer than {pph:g} "
                 "per wave height)" + (", a solitary wave's" if solitary else ""))
     f.set("particles.spacing", float(f"{sp:.6g}"), why)
@@ -553,8 +547,8 @@ def advice(case) -> list[str]:
                      f"fewer than {TRAIN_MIN_PER_TRIANGLE:g}: with the free shift a wave train "
                      f"gains energy (a standing wave on such cells gains 10–14% per period at "
                      f"6.4 per triangle); use particles.spacing ≤ "
-                     f"{math.sqrt(tri / TRAIN_PER_TRIANGLE):.4g} ({TRAIN_PER_TRIANGLE:g} per "
-                     f"triangle)")
+                     f"{math.sqrt(tri / TRAIN_SPACING_PER_TRIANGLE):.4g} "
+                     f"({TRAIN_SPACING_PER_TRIANGLE:g} per triangle)")
     if w is not None and wm is not None and w.height / sp < 2.0:
         notes.append(f"particles.spacing = {sp:g} gives {w.height / sp:.2g} particle rows per "
                      f"wave height (H = {w.height:g} m), fewer than 2: the surface is not "

@@ -1032,8 +1032,7 @@ class Resolution(_Table):
     level: float | Literal["draft", "standard", "fine"] = Field("standard",
             description="accuracy level f: 40 f cells per shortest wavelength, 1.2 f mesh "
                         "rows and 4 f particle rows per wave height, at least 4 f particles "
-                        "per triangle (14 for a wave train with the free shift, which gains "
-                        "energy with fewer), a wave train's fixed "
+                        "per triangle, a wave train's fixed "
                         "step T / (133 f) of the shortest wave's period (T / (533 f) with "
                         "the tangential shift or an absorbing paddle; at most "
                         "0.063 √(h_min / g) for a shallow, steep train, H λ² / d³ > 8); "
