@@ -73,6 +73,15 @@ def period(kd: float) -> float:
 JONSWAP_KD = 1.02
 JONSWAP_AUTO = (24.6 / 553, 0.02, 0.8)
 JONSWAP_SHIPPED = (24.6 / 480, 0.8 / 24, 0.8)
+
+
+def _jonswap(spacing: float, dt: float = 0.008, cells: tuple = JONSWAP_AUTO,
+             **particles) -> tuple:
+    """A VARIANTS entry: the JONSWAP sea's peak wave (a = 2 cm) on ``cells`` for 20 periods."""
+    return (JONSWAP_KD, dt, 0.02, 20.0, {"cells": cells, "spacing": spacing,
+                                          "amplitude": 0.02, "particles": particles})
+
+
 # name: (kd, Δt, α, periods[, basin's keyword arguments])
 VARIANTS = {
     "kd0.5_dt4": (0.5, 0.004, 0.02, 20.0),
@@ -84,50 +93,22 @@ VARIANTS = {
     "kd1_dt4": (1.0, 0.004, 0.02, 18.5),
     "kd1_dt8": (1.0, 0.008, 0.02, 18.5),
     # the JONSWAP flume's cells with its shipped particles (6.4 per triangle on the automatic
-    # cells), the automatic level's (10 per triangle) and the shipped cells (12.3 per triangle)
-    "jonswap_auto_cells_p8.33": (JONSWAP_KD, 0.008, 0.02, 20.0,
-                                 {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
-                                  "amplitude": 0.02}),
-    "jonswap_auto_cells_p6.67": (JONSWAP_KD, 0.008, 0.02, 20.0,
-                                 {"cells": JONSWAP_AUTO, "spacing": 0.02 / 3.0,
-                                  "amplitude": 0.02}),
-    "jonswap_auto_cells_p6.09": (JONSWAP_KD, 0.008, 0.02, 20.0,
-                                 {"cells": JONSWAP_AUTO, "spacing": 0.00609,
-                                  "amplitude": 0.02}),
-    "jonswap_shipped_cells_p8.33": (JONSWAP_KD, 0.008, 0.02, 20.0,
-                                    {"cells": JONSWAP_SHIPPED, "spacing": 0.05 / 6.0,
-                                     "amplitude": 0.02}),
-    # the same at half the step, with finer particles (14.4 per triangle), and on cells of
-    # the automatic cells' area stood upright (6.4 per triangle, 4.8 particle rows a cell)
-    "jonswap_auto_cells_p8.33_dt4": (JONSWAP_KD, 0.004, 0.02, 20.0,
-                                     {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
-                                      "amplitude": 0.02}),
-    "jonswap_auto_cells_p6.67_dt4": (JONSWAP_KD, 0.004, 0.02, 20.0,
-                                     {"cells": JONSWAP_AUTO, "spacing": 0.02 / 3.0,
-                                      "amplitude": 0.02}),
-    "jonswap_auto_cells_p5.56": (JONSWAP_KD, 0.008, 0.02, 20.0,
-                                 {"cells": JONSWAP_AUTO, "spacing": 0.05 / 9.0,
-                                  "amplitude": 0.02}),
-    "jonswap_upright_cells_p8.33": (JONSWAP_KD, 0.008, 0.02, 20.0,
-                                    {"cells": (JONSWAP_AUTO[0] / 2.0, 0.04, 0.8),
-                                     "spacing": 0.05 / 6.0, "amplitude": 0.02}),
-    # 6.4 per triangle without the shift, and with the shift carrying the velocity along
-    "jonswap_auto_cells_p8.33_noshift": (JONSWAP_KD, 0.008, 0.02, 20.0,
-                                         {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
-                                          "amplitude": 0.02,
-                                          "particles": {"shift_time": 0.0}}),
-    "jonswap_auto_cells_p8.33_carry": (JONSWAP_KD, 0.008, 0.02, 20.0,
-                                       {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
-                                        "amplitude": 0.02,
-                                        "particles": {"shift_carry_velocity": True}}),
-    "jonswap_auto_cells_p8.33_tangential": (JONSWAP_KD, 0.008, 0.02, 20.0,
-                                            {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
-                                             "amplitude": 0.02,
-                                             "particles": {"shift_surface": "tangential"}}),
-    "jonswap_auto_cells_p8.33_water": (JONSWAP_KD, 0.008, 0.02, 20.0,
-                                       {"cells": JONSWAP_AUTO, "spacing": 0.05 / 6.0,
-                                        "amplitude": 0.02,
-                                        "particles": {"shift_surface": "water"}}),
+    # cells), the automatic level's (10), 12 and 14.4 per triangle, the shipped cells (12.3)
+    "jonswap_auto_cells_p8.33": _jonswap(0.05 / 6.0),
+    "jonswap_auto_cells_p6.67": _jonswap(0.02 / 3.0),
+    "jonswap_auto_cells_p6.09": _jonswap(0.00609),
+    "jonswap_auto_cells_p5.56": _jonswap(0.05 / 9.0),
+    "jonswap_shipped_cells_p8.33": _jonswap(0.05 / 6.0, cells=JONSWAP_SHIPPED),
+    # 6.4 per triangle at half the step, on cells of the same area stood upright (4.8
+    # particle rows a cell), without the shift, with the shift carrying the velocity along,
+    # and with the other two shift modes
+    "jonswap_auto_cells_p8.33_dt4": _jonswap(0.05 / 6.0, dt=0.004),
+    "jonswap_upright_cells_p8.33": _jonswap(0.05 / 6.0, cells=(JONSWAP_AUTO[0] / 2.0, 0.04,
+                                                               0.8)),
+    "jonswap_auto_cells_p8.33_noshift": _jonswap(0.05 / 6.0, shift_time=0.0),
+    "jonswap_auto_cells_p8.33_carry": _jonswap(0.05 / 6.0, shift_carry_velocity=True),
+    "jonswap_auto_cells_p8.33_tangential": _jonswap(0.05 / 6.0, shift_surface="tangential"),
+    "jonswap_auto_cells_p8.33_water": _jonswap(0.05 / 6.0, shift_surface="water"),
     # regular_intermediate's cells at standard (0.052 x 0.028 m) with 6.4 per triangle
     "kd1_dt8_p10.6": (1.0, 0.008, 0.02, 18.5, {"spacing": 0.0106}),
 }
