@@ -527,22 +527,22 @@ def advice(case) -> list[str]:
     notes: list[str] = []
     m, sp = case.mesh, case.particles.spacing
     L, H = case.domain.length, case.domain.height
+    per = None                              # seeded particles per triangle (structured)
     if m.kind == "structured":
         dy = min(H / m.ny, m.size_surface or H)
-        per = (L / m.nx) * dy / (4.0 if m.diagonal == "crossed" else 2.0) / sp ** 2
+        tri = (L / m.nx) * dy / (4.0 if m.diagonal == "crossed" else 2.0)
+        per = tri / sp ** 2
         if per < MIN_PER_TRIANGLE:
-            need = math.sqrt((L / m.nx) * dy / (4.0 if m.diagonal == "crossed" else 2.0)
-                             / MIN_PER_TRIANGLE)
+            need = math.sqrt(tri / MIN_PER_TRIANGLE)
             notes.append(f"particles.spacing = {sp:g} seeds {per:.2g} particles per triangle, "
                          f"fewer than {MIN_PER_TRIANGLE:g}: the transfers average too few and "
                          f"the waves lose energy; use particles.spacing ≤ {need:.4g}")
     wm = case.wavemaker
     data = case.model_dump(mode="json", exclude_none=True)
     w = waves_of(data)
-    if m.kind == "structured" and w is not None and w.kind == "train" and \
+    if per is not None and w is not None and w.kind == "train" and \
             case.particles.shift_surface == "free" and case.particles.shift_time > 0 and \
             MIN_PER_TRIANGLE <= per < TRAIN_MIN_PER_TRIANGLE:
-        tri = (L / m.nx) * dy / (4.0 if m.diagonal == "crossed" else 2.0)
         notes.append(f"particles.spacing = {sp:g} seeds {per:.2g} particles per triangle, "
                      f"fewer than {TRAIN_MIN_PER_TRIANGLE:g}: with the free shift a wave train "
                      f"gains energy (a standing wave on such cells gains 10–14% per period at "
