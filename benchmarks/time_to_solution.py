@@ -158,15 +158,12 @@ def accuracy(name: str, s: dict, run_dir: Path | None = None, case=None) -> dict
         # array's noise floor (validation/wave_trains.py's figures, from the run folder)
         from wavetank.diagnostics.wave_trains import wave_train_figures_of_run
         w = wave_train_figures_of_run(run_dir)
-        f = {k: w.get(k) for k in IRREGULAR_FIGURES}
-        g, h, kr = (f[k] for k in IRREGULAR_FIGURES)
-        f["reflection_coefficient"] = w.get("reflection_coefficient")
-        f["reflection_noise_floor"] = w.get("reflection_noise_floor")
-        f["meets"] = bool(None not in (g, h, kr) and abs(g - 1.0) <= 0.03 and h >= 0.97
-                          and kr < 0.05)
-        return f
-    f = {k: s.get(k) for k in WAVE_TRAIN_FIGURES}
-    g, h, kr = (f[k] for k in WAVE_TRAIN_FIGURES)
+        keys = IRREGULAR_FIGURES
+        f = {k: w.get(k) for k in keys + ["reflection_coefficient", "reflection_noise_floor"]}
+    else:
+        keys = WAVE_TRAIN_FIGURES
+        f = {k: s.get(k) for k in keys}
+    g, h, kr = (f[k] for k in keys)
     f["meets"] = bool(None not in (g, h, kr) and abs(g - 1.0) <= 0.03 and h >= 0.97
                       and kr < 0.05)
     return f
